@@ -37,7 +37,7 @@ CHAIN_BREAKS: tuple[str, ...] = ("minimize_energy", "majority_vote", "discard")
 SOLVERS: tuple[str, ...] = (
     "sa", "tabu", "steepest_descent", "embedded_sa", "qpu_emulator", "dwave_qpu", "replay",
 )
-NOISE_REFRESH: tuple[str, ...] = ("read", "call")
+NOISE_REFRESH: tuple[str, ...] = ("programming", "read", "call")
 INSTANCE_FILE_FORMATS: tuple[str, ...] = ("auto", "hdf5", "json")
 
 
@@ -318,7 +318,8 @@ class EmulatorSolverConfig(SolverConfig):
     num_gauges: int = 0
     noise_h_sigma: float = 1.0 / 30.0
     noise_j_sigma: float = 1.0 / 30.0
-    noise_refresh: str = "read"
+    noise_refresh: str = "programming"
+    reads_per_programming: int = 100
     sweeps_per_us: float = 10.0
     beta_start: float = 0.1
     beta_end: float = 8.0
@@ -588,6 +589,7 @@ def validate(cfg: DictConfig) -> None:
             raise UserError(f"solver.num_gauges={gauges} must divide solver.num_reads={sol.num_reads}")
         if sol.name == "qpu_emulator":
             _choice("solver.noise_refresh", sol.noise_refresh, NOISE_REFRESH)
+            _at_least("solver.reads_per_programming", sol.reads_per_programming, 1)
             _at_least("solver.noise_h_sigma", sol.noise_h_sigma, 0.0)
             _at_least("solver.noise_j_sigma", sol.noise_j_sigma, 0.0)
             _positive("solver.sweeps_per_us", sol.sweeps_per_us)

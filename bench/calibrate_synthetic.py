@@ -112,6 +112,22 @@ def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, ok: bool,
     return "\n".join(out)
 
 
+README_BEGIN, README_END = "<!-- calibration:begin -->", "<!-- calibration:end -->"
+
+
+def readme_table(readme: Path, rows, largest, ref) -> None:
+    """Replace the README's calibration table (between its two markers) by this run's."""
+    text = readme.read_text()
+    head, sep, rest = text.partition(README_BEGIN)
+    _, sep2, tail = rest.partition(README_END)
+    if not (sep and sep2):
+        raise SystemExit(f"{readme}: markers {README_BEGIN} / {README_END} not found")
+    lines = markdown(rows, largest, ref, ok=True, seconds=0.0, sha=None).splitlines()
+    body = [ln for ln in lines if ln.startswith("|") or ln.startswith("Largest component")]
+    table = "\n".join(body[:-1]) + "\n\n" + body[-1]
+    readme.write_text(head + README_BEGIN + "\n" + table + "\n" + README_END + tail)
+
+
 def plot_routes(params: SyntheticDayParams, path: Path, *, seed: int, graph=None) -> None:
     import matplotlib
 
@@ -206,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
         docs.mkdir(exist_ok=True)
         (docs / "calibration.md").write_text(markdown(rows, largest, ref, ok=ok and in_range, seconds=seconds, sha=sha))
         plot_routes(params, docs / "synthetic_day_routes.png", seed=args.seed, graph=graph)
-        print(f"wrote {docs / 'calibration.md'} and {docs / 'synthetic_day_routes.png'}")
+        readme_table(ROOT / "README.md", rows, largest, ref)
+        print(f"wrote {docs / 'calibration.md'}, {docs / 'synthetic_day_routes.png'} and the README's table")
     return 0 if ok and in_range else 1
 
 

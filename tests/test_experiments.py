@@ -40,6 +40,34 @@ def test_experiment_composes_declares_a_sweep_and_a_figure(name):
     assert (config_dir() / "experiment" / f"{name}.yaml").read_text().startswith("# @package _global_")
 
 
+def test_rank_sweeps_fit_the_shipped_day():
+    """Every instance.rank=range(a,b) sweep names components that exist on the shipped day."""
+    from atmexp.instances.graph import components
+    from atmexp.tasks.common import dataset_conflicts
+
+    register_configs()
+    register_resolvers()
+    pools = {}
+    for name in EXPERIMENTS:
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
+        GlobalHydra.instance().clear()
+        sweep = str(cfg.hydra.sweeper.params.get("instance.rank", ""))
+        if not sweep:
+            continue
+        hi = int(re.fullmatch(r"range\((\d+),(\d+)\)", sweep).group(2))
+        inst = cfg.instance
+        if inst.max_delay not in pools:
+            num_flights, conflicts = dataset_conflicts(cfg.dataset, inst.max_delay)
+            pools[inst.max_delay] = components(conflicts, num_flights=num_flights)
+        matching = [c for c in pools[inst.max_delay] if not c.trivial
+                    and (inst.max_flights is None or c.num_flights <= inst.max_flights)
+                    and (inst.max_conflicts is None or c.num_conflicts <= inst.max_conflicts)]
+        assert hi == len(matching), f"{name}: rank range ends at {hi}, the day has {len(matching)} matching"
+    assert pools, "some experiment sweeps over instance.rank"
+
+
 def test_shrunk_experiment_aggregates_on_parent_and_report_renders(cli, tmp_path):
     res = cli("+experiment=fig14_jf_sweep", "embedding.chain_strength=0.25,1.0", "embedding.seed=0",
               "solver.num_reads=500", "metrics.bootstrap_resamples=100", multirun=True)

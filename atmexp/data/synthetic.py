@@ -102,7 +102,9 @@ class SyntheticDayParams:
     off_bank_fraction: float = 0.314
     """Share of airline flights outside the banks (daylight eastbound flights, afternoon and
     evening westbound ones), with local departure times uniform in ``off_bank_local_h``."""
-    off_bank_local_h: tuple[float, float] = (7.0, 23.0)
+    off_bank_local_h: tuple[float, float] = (8.0, 23.0)
+    """Local departure window of the off-bank flights: the airports' day, from the end of the
+    morning's long-haul arrivals' peak to the night curfews."""
     pair_weight_exponent: float = 1.048
     """Traffic share ∝ weight**exponent: >1 concentrates traffic on the trunk routes."""
     # Levels: (flight level, weight) per direction; weight 0.437**(|FL - 350| / 10): FL350 (the

@@ -62,6 +62,7 @@ def emulator_for(target: Target, cfg, *, seed: int):
         noise_h_sigma=cfg.noise_h_sigma,
         noise_j_sigma=cfg.noise_j_sigma,
         noise_refresh=cfg.noise_refresh,
+        reads_per_programming=cfg.reads_per_programming,
         sweeps_per_us=cfg.sweeps_per_us,
         beta_range=(cfg.beta_start, cfg.beta_end),
         cluster_moves=cfg.cluster_moves,

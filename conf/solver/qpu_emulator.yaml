@@ -11,7 +11,8 @@ seed: 0
 num_gauges: 0            # spin-reversal gauges; must divide num_reads
 noise_h_sigma: 0.03333333333333333
 noise_j_sigma: 0.03333333333333333
-noise_refresh: read      # read (fresh control errors per read) | call (one per programming)
+noise_refresh: programming  # programming (dh per read, dJ per reads_per_programming) | read | call
+reads_per_programming: 100   # a call of num_reads is emulated as num_reads/100 programmings
 sweeps_per_us: 10.0      # Monte Carlo sweeps per microsecond of anneal time
 beta_start: 0.1          # inverse temperature schedule, in hardware energy units
 beta_end: 8.0
