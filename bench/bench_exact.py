@@ -188,6 +188,7 @@ def validity_main(args) -> int:
                   f" encoding {mult['encoding']}, conflict {mult['conflict']}; {time.perf_counter() - t1:.1f} s",
                   flush=True)
     print(machine_facts())
+    print(f"wall time {time.perf_counter() - t0:.1f} s")
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
     return 0

@@ -4,7 +4,6 @@ the parent run; task=report renders them into one self-contained page."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir

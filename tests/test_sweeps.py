@@ -8,7 +8,6 @@ import subprocess
 import sys
 import time
 
-from conftest import FAST
 
 QUICK = ["instance=random", "instance.num_flights=4", "instance.num_conflicts=4", "solver=sa",
          "solver.num_reads=50", "solver.num_sweeps=50", "embedding.tries=1", "metrics.bootstrap_resamples=50"]

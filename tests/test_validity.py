@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dimod
-import numpy as np
 import pytest
 
 from atmexp.exact.validity import _box_shaped, certified_weights, infeasible_minimum, validity_map

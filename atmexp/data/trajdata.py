@@ -35,12 +35,12 @@ from __future__ import annotations
 import gzip
 import logging
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from atmexp.atomic import atomic_path
 from atmexp.data.trajectories import Trajectories
 from atmexp.errors import UserError
 
@@ -331,22 +331,8 @@ def write_trajdata(
     ).encode("utf-8")
     if path.name.endswith(".gz"):
         data = gzip.compress(data, compresslevel=compresslevel, mtime=0)
-    directory = path.parent if str(path.parent) else Path(".")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise UserError(f"{path}: cannot write trajectory file ({exc.strerror})") from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_path(path, what="trajectory file") as tmp, open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
     return path

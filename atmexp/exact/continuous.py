@@ -33,7 +33,6 @@ best assignment reaches D_∞ (then D_H = D_∞).
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 

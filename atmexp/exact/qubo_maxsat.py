@@ -82,19 +82,25 @@ def qubo_wcnf(bqm: dimod.BinaryQuadraticModel) -> tuple[WCNF, dict, Fraction, in
     return wcnf, ids, constant, scale
 
 
+def compute_within(rc2: RC2, timeout_s: float | None) -> list[int] | None:
+    """``rc2.compute()``, interrupted after ``timeout_s`` seconds (None: no limit); None when
+    interrupted before a model."""
+    timer = threading.Timer(timeout_s, rc2.interrupt) if timeout_s else None
+    if timer:
+        timer.start()
+    try:
+        return rc2.compute(expect_interrupt=timer is not None)
+    finally:
+        if timer:
+            timer.cancel()
+
+
 def qubo_minimum(bqm: dimod.BinaryQuadraticModel, *, timeout_s: float | None = None) -> QuboMinimum:
     """min_x f(x), proven by RC2; ``timeout`` carries the lower bound reached so far."""
     t0 = time.perf_counter()
     wcnf, ids, constant, scale = qubo_wcnf(bqm)
     with RC2(wcnf) as rc2:
-        timer = threading.Timer(timeout_s, rc2.interrupt) if timeout_s else None
-        if timer:
-            timer.start()
-        try:
-            model = rc2.compute(expect_interrupt=timer is not None)
-        finally:
-            if timer:
-                timer.cancel()
+        model = compute_within(rc2, timeout_s)
         cost = rc2.cost
     elapsed = time.perf_counter() - t0
     bound = float(constant + Fraction(cost, scale))

@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import math
 import sys
-import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -52,7 +51,7 @@ import numpy as np
 from pysat.examples.rc2 import RC2Stratified
 
 from atmexp.exact.delay_maxsat import solve_delays
-from atmexp.exact.qubo_maxsat import qubo_wcnf
+from atmexp.exact.qubo_maxsat import compute_within, qubo_wcnf
 from atmexp.exact.reference import certify
 from atmexp.instances.instance import Instance
 from atmexp.qubo.model import DelayGrid, PenaltyWeights, Qubo, build_qubo, forbidden_pairs, label
@@ -116,14 +115,7 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
             selectors.append(c)
     wcnf.append(selectors)
     with RC2Stratified(wcnf) as rc2:
-        timer = threading.Timer(timeout_s, rc2.interrupt) if timeout_s else None
-        if timer:
-            timer.start()
-        try:
-            model = rc2.compute(expect_interrupt=timer is not None)
-        finally:
-            if timer:
-                timer.cancel()
+        model = compute_within(rc2, timeout_s)
     elapsed = time.perf_counter() - t0
     if model is None:
         # The hard part always has a model (all bits zero breaks every flight's encoding), so

@@ -26,14 +26,13 @@ the file and the dataset.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from atmexp.atomic import atomic_path
 from atmexp.errors import UserError
 from atmexp.instances.instance import Instance
 
@@ -54,13 +53,7 @@ def write_instance_hdf5(instance: Instance, path: str | Path, *, delays: Sequenc
     flights = np.asarray(instance.flights, dtype=np.int64).reshape(-1)
     conflicts = np.asarray(instance.conflicts, dtype=np.int64).reshape(-1, 2)
     limits = np.asarray(instance.time_limits, dtype=np.int64).reshape(-1, 2)
-    directory = path.parent if str(path.parent) else Path(".")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise UserError(f"{path}: cannot write instance file ({exc.strerror})") from None
-    os.close(fd)
-    try:
+    with atomic_path(path, what="instance file") as tmp:
         with h5py.File(tmp, "w", track_order=True) as fh:
             g = fh.create_group(GROUP, track_order=True)
             for name, arr in (("flights", flights), ("conflicts", conflicts), ("timeLimits", limits), ("delays", d)):
@@ -69,14 +62,6 @@ def write_instance_hdf5(instance: Instance, path: str | Path, *, delays: Sequenc
             g.attrs["Number of conflicts"] = np.int64(len(conflicts))
             if instance.name:
                 g.attrs["name"] = instance.name
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
     return path
 
 

@@ -7,8 +7,6 @@ beside ours.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -18,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from atmexp.atomic import atomic_path  # noqa: E402
 from atmexp.instances.stats import Fit, degree_histogram  # noqa: E402
 
 STUDY_STYLE = dict(color="0.45", linestyle="--", marker="s", markersize=4, label="study (published)")
@@ -26,15 +25,11 @@ STUDY_STYLE = dict(color="0.45", linestyle="--", marker="s", markersize=4, label
 def save(fig, path: Path) -> Path:
     """Write ``fig`` to ``path`` via a temporary file, so no half-written PNG is left behind."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.part")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight", format="png")
-        os.replace(tmp, path)
+        with atomic_path(path, what="figure") as tmp:
+            fig.savefig(tmp, dpi=130, bbox_inches="tight", format="png")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

@@ -13,11 +13,11 @@ import csv
 import html
 import io
 import logging
-import os
 import tempfile
 from datetime import datetime, timezone
 from pathlib import Path
 
+from atmexp.atomic import atomic_path
 from atmexp.config import Config, config_dir
 from atmexp.tracking.run import RunRecorder
 from atmexp.tracking.sweep import latest_parent_runs
@@ -99,10 +99,8 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
         page = build_report(cfg.tracking.uri, names, workdir=Path(tmp))
     out = Path(cfg.task.output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, part = tempfile.mkstemp(dir=out.parent, suffix=".html.part")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(page)
-    os.replace(part, out)
+    with atomic_path(out, what="report") as part:
+        part.write_text(page, encoding="utf-8")
     rec.log_text(page, "report.html")
     log.info("report of %d experiments written to %s", len(names), out)
     return {"experiments": len(names)}
