@@ -339,21 +339,30 @@ def _best_per_instance(rows, instance_keys=("instance.index", "discretization.de
 
 
 def fig14_jf_sweep(rows, groups, *, study, options, fetch, out) -> FigureResult:
-    by_jf: dict[float, float] = {}
+    """The study's curve (max p over embeddings per J_F) and the median over embeddings with its
+    35-65 % band: the maximum is one lucky embedding, the median is what a user should expect."""
+    by_jf: dict[float, list[float]] = {}
     for r in rows:
-        jf = -_f(r, "embedding.chain_strength")
-        by_jf[jf] = max(by_jf.get(jf, 0.0), _f(r, "success_probability", 0.0))
+        by_jf.setdefault(-_f(r, "embedding.chain_strength"), []).append(_f(r, "success_probability", 0.0))
     jfs = sorted(by_jf)
-    ps = [by_jf[j] for j in jfs]
-    k = int(np.argmax(ps))
+    ps = [max(by_jf[j]) for j in jfs]
+    med = [float(np.median(by_jf[j])) for j in jfs]
+    lo = [float(np.percentile(by_jf[j], 35)) for j in jfs]
+    hi = [float(np.percentile(by_jf[j], 65)) for j in jfs]
+    k, km = int(np.argmax(ps)), int(np.argmax(med))
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(jfs, ps, "o-", label="max over embeddings")
+    ax.plot(jfs, ps, "o-", label="max over embeddings (the study's)")
+    ax.plot(jfs, med, "s-", color="C2", label="median over embeddings")
+    ax.fill_between(jfs, lo, hi, color="C2", alpha=0.2, label="35-65 %")
     ax.plot([jfs[k]], [ps[k]], "o", color="red", markersize=9, label=f"$J_F^{{opt}}$ = {jfs[k]:g}")
+    ax.plot([jfs[km]], [med[km]], "s", color="red", markersize=8, label=f"median's $J_F^{{opt}}$ = {jfs[km]:g}")
     ax.set(xlabel="$J_F$ [units of the largest embedded |coefficient|]", ylabel="success probability",
            title="Success probability vs $J_F$ (Fig. 14)")
     ax.legend(fontsize=8)
     interior = 0 < k < len(jfs) - 1
-    return FigureResult(save(fig, out), metrics={"jf_opt": jfs[k], "p_at_jf_opt": ps[k], "jf_opt_interior": float(interior)})
+    return FigureResult(save(fig, out), metrics={
+        "jf_opt": jfs[k], "p_at_jf_opt": ps[k], "jf_opt_interior": float(interior),
+        "jf_opt_median": jfs[km], "p_at_jf_opt_median": med[km], "jf_opt_median_interior": float(0 < km < len(jfs) - 1)})
 
 
 def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureResult:
