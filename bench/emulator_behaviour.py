@@ -22,7 +22,8 @@ Parts (``--parts``):
 - ``b``: the median p (35 %, 65 % percentiles) by N_f, J_F = −1;
 - ``c``: p against C_max, binned, J_F = −1;
 - ``d``: the J_F sweep relative to the largest embedded coefficient, −1.25 … −0.125, on the
-  instance with N_f = 5, N_c = 5 (the nearest one when there is none);
+  instance with N_f = 5, N_c = 5 (the nearest one when there is none), then on every instance
+  with 5–10 flights, counting those whose optimum is interior;
 - ``o``: the study's Fig. 16 protocol: per instance the best p over J_F ∈ {−1, −0.5, −0.25} ×
   max|c|, against the C_max at that J_F;
 - ``n``: the precision mechanism: (c) again with both σ multiplied by each ``--noise-scales``
@@ -232,7 +233,10 @@ def main() -> int:
     if "d" in parts and preps:
         sweep_prep = min(preps, key=lambda p: (abs(p.instance.num_flights - 5) + abs(p.instance.num_conflicts - 5),
                                                p.logical, p.instance.name))
-        jobs += [job("d", x, sweep_prep, x, "relative") for x in SWEEP]
+        # The study showed one instance and said the shape is instance independent: check that
+        # on every small instance too.
+        swept = [sweep_prep] + [p for p in preps if 5 <= p.instance.num_flights <= 10 and p is not sweep_prep]
+        jobs += [job("d", x, p, x, "relative") for p in swept for x in SWEEP]
     if "o" in parts:
         jobs += [job("o", x, p, x, "relative") for p in preps for x in OPT_GRID]
     scales = [float(s) for s in args.noise_scales.split(",")] if "n" in parts else []
@@ -282,20 +286,32 @@ def main() -> int:
         report["by_c_max"] = print_bins([(r["c_max"], r["p"]) for _, r in rows])
 
     if "d" in by_kind:
-        p = sweep_prep
-        d = sorted(by_kind["d"], key=lambda e: -e[0])
-        print(f"\n(d) J_F sweep on {p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}, "
-              f"{p.logical} logical, {p.physical} physical qubits, max chain {p.max_chain})")
-        print(f"{'J_F/max|c|':>11} {'J_F':>7} {'C_max':>6} {'cbf':>6} {'p':>8}")
-        for x, _, _, r in d:
-            print(f"{-x:>11.3f} {-r['chain_strength']:>7.3f} {r['c_max']:>6.1f} {r['chain_break_fraction']:>6.3f} "
-                  f"{r['p']:>8.4f}")
-        ps = [r["p"] for *_, r in d]
-        k = int(np.argmax(ps))
-        interior = 0 < k < len(ps) - 1 and ps[k] > ps[0] and ps[k] > ps[-1]
-        print(f"    optimum at J_F = -{d[k][0]} x max|c| (p = {ps[k]:.4f}; ends {ps[0]:.4f}, {ps[-1]:.4f}); "
-              f"interior: {interior}")
-        report["jf_sweep"] = {"instance": p.instance.name, "points": [{"relative": x, **r} for x, _, _, r in d]}
+        curves: dict[str, list] = {}
+        for x, p, _, r in by_kind["d"]:
+            curves.setdefault(p.instance.name, []).append((x, p, r))
+        report["jf_sweep"] = []
+        interior_count = 0
+        for name, pts in sorted(curves.items(), key=lambda kv: kv[0] != sweep_prep.instance.name):
+            p = pts[0][1]
+            d = sorted(pts, key=lambda e: -e[0])
+            ps = [r["p"] for *_, r in d]
+            k = int(np.argmax(ps))
+            interior = 0 < k < len(ps) - 1 and ps[k] > ps[0] and ps[k] > ps[-1]
+            interior_count += interior
+            head = (f"{p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}, "
+                    f"{p.logical} logical, {p.physical} physical qubits, max chain {p.max_chain})")
+            if p is sweep_prep:
+                print(f"\n(d) J_F sweep on {head}, the instance nearest the study's N_f = 5, N_c = 5")
+                print(f"{'J_F/max|c|':>11} {'J_F':>7} {'C_max':>6} {'cbf':>6} {'p':>8}")
+                for x, _, r in d:
+                    print(f"{-x:>11.3f} {-r['chain_strength']:>7.3f} {r['c_max']:>6.1f} "
+                          f"{r['chain_break_fraction']:>6.3f} {r['p']:>8.4f}")
+                print("    every instance with 5-10 flights (p at J_F/max|c| = " + ", ".join(f"-{x}" for x, *_ in d) + "):")
+            print(f"    {head}: optimum at -{d[k][0]} (p = {ps[k]:.4f}; ends {ps[0]:.4f}, {ps[-1]:.4f}); "
+                  f"interior: {interior}; " + " ".join(f"{v:.4f}" for v in ps))
+            report["jf_sweep"].append({"instance": name, "interior": interior,
+                                       "points": [{"relative": x, **r} for x, _, r in d]})
+        print(f"    interior optimum on {interior_count} of {len(curves)} instances")
 
     if "o" in by_kind:
         best: dict[str, tuple[float, dict]] = {}
