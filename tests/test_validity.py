@@ -119,3 +119,24 @@ def test_infeasible_minimum_at_large_weights_equals_brute_force(seed):
         r = infeasible_minimum(q)
         assert r.status == "optimal"
         assert r.energy == pytest.approx(float(f[~bf.feasible].min()), abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_bound_shortcut_and_solve_agree_with_brute_force(seed):
+    # Both paths of infeasible_minimum: the candidate attaining min(λ_e, λ_c), and the RC2 solve.
+    from atmexp.exact.validity import _bound_attained
+
+    inst = random_instance(num_flights=3, num_conflicts=2 + seed % 2, time_window=4, max_spread=3, seed=40 + seed)
+    grid = DelayGrid(delay_step=3, max_delay=12)
+    bf = BruteForce(inst, grid)
+    paths = set()
+    for lam_e, lam_c in ((0.2, 0.3), (1.0, 1.0), (2.5, 2.5), (3.0, 0.4), (0.4, 3.0)):
+        f = bf.terms["delay"] + lam_e * bf.terms["encoding"] + lam_c * bf.terms["conflict"]
+        q = build_qubo(inst, grid=grid, weights=PenaltyWeights(encoding=lam_e, conflict=lam_c))
+        paths.add(_bound_attained(q, 0.0) is not None)
+        r = infeasible_minimum(q)
+        assert r.status == "optimal"
+        assert r.energy == pytest.approx(float(f[~bf.feasible].min()), abs=1e-9)
+        assert r.energy == pytest.approx(float(q.bqm.energy(r.sample)), abs=1e-9)
+        assert r.encoding_violations + r.conflict_violations >= 1
+    assert True in paths  # the shortcut fires somewhere on this grid

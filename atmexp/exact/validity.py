@@ -79,9 +79,13 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
     stratified (weight levels, heaviest first; a complete algorithm with the same optimum): at
     large penalty weights plain RC2 climbs the heavy penalty cost in steps of the small delay
     weights (a 4-flight, 5-conflict instance at Δ_d = 3, d_max = 18, λ = 2.5: 14.5 s plain, 0.18 s
-    stratified).
+    stratified). Before any solve, a cheap candidate that attains the lower bound min(λ_e, λ_c)
+    is returned as it is (:func:`_bound_attained`).
     """
     t0 = time.perf_counter()
+    attained = _bound_attained(qubo, t0)
+    if attained is not None:
+        return attained
     wcnf, ids, constant, scale = qubo_wcnf(qubo.bqm)
     top = max([len(ids), wcnf.nv])
     nd = qubo.grid.num_steps
@@ -123,6 +127,12 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
         return InfeasibleMinimum("timeout", None, None, None, None, elapsed)
     true = {lit for lit in model if lit > 0}
     sample = {v: int(k in true) for v, k in ids.items()}
+    return InfeasibleMinimum("optimal", float(qubo.bqm.energy(sample)), sample, *_violations(qubo, sample), elapsed)
+
+
+def _violations(qubo: Qubo, sample: dict[str, int]) -> tuple[float, float]:
+    """(f_encoding, f_conflict) of ``sample``."""
+    nd = qubo.grid.num_steps
     bits = {(i, l): sample[label(i, l)] for i in qubo.instance.flights for l in range(nd + 1)}
     f_enc = float(sum((sum(bits[(i, l)] for l in range(nd + 1)) - 1) ** 2 for i in qubo.instance.flights))
     f_conf = float(sum(
@@ -130,8 +140,38 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
         for (i, j), (lo, hi) in zip(qubo.instance.conflicts, qubo.instance.forbidden_differences(qubo.delta_t))
         for a, b in forbidden_pairs(lo, hi, qubo.grid)
     ))
-    energy = float(qubo.bqm.energy(sample))
-    return InfeasibleMinimum("optimal", energy, sample, f_enc, f_conf, elapsed)
+    return f_enc, f_conf
+
+
+def _bound_attained(qubo: Qubo, t0: float) -> InfeasibleMinimum | None:
+    r"""The minimum without a solve, when a cheap candidate attains the lower bound.
+
+    With no negative weight, every infeasible x has f_encoding ≥ 1 or f_conflict ≥ 1 and every term
+    is ≥ 0, so E_inf ≥ min(λ_e, λ_c). Candidates: all flights at zero delay (infeasible when some
+    conflict is active there, f = λ_c · their number), and the same with one flight's bits cleared
+    (f = λ_e + λ_c · the remaining active conflicts). At large weights the bound is often attained,
+    and there the MaxSAT search is slowest (it must climb the heavy penalties)."""
+    w = qubo.weights
+    if min(w.encoding, w.conflict, w.delay) < 0:
+        return None
+    bound = min(w.encoding, w.conflict)
+    tol = TIE_RTOL * max(1.0, abs(bound))
+    base = {v: 0 for v in qubo.bqm.variables}
+    for i in qubo.instance.flights:
+        base[label(i, 0)] = 1
+    candidates = [base]
+    for i in qubo.instance.flights:
+        x = dict(base)
+        x[label(i, 0)] = 0
+        candidates.append(x)
+    for x in candidates:
+        f_enc, f_conf = _violations(qubo, x)
+        if f_enc == 0 and f_conf == 0:
+            continue  # feasible: not a candidate for E_inf
+        energy = float(qubo.bqm.energy(x))
+        if energy <= bound + tol:
+            return InfeasibleMinimum("optimal", energy, x, f_enc, f_conf, time.perf_counter() - t0)
+    return None
 
 
 @dataclass(frozen=True)
