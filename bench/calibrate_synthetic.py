@@ -80,9 +80,22 @@ def text_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def table_lines(rows: list[dict], largest: tuple[int, int], ref: dict) -> list[str]:
+    """The calibration table, a blank line and the largest-component line (docs and README)."""
+    ref_l = ref["largest_component_d_max_60"]
+    out = ["| d_max | raw conflicts (synthetic / study / err) | clustered conflicts | flights in graph "
+           "| isolated flights | components |",
+           "|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        cells = [f"{r[s][0]:,} / {r[s][1]:,} / {r[s][2]:+.1%}" for s in STATS]
+        out.append(f"| {r['d_max']} | " + " | ".join(cells) + " |")
+    return out + ["", f"Largest component at d_max = 60: **{largest[0]} flights, {largest[1]:,} conflicts** "
+                  f"(study: {ref_l['flights']} flights, {ref_l['conflicts']:,} conflicts; target 150–400 flights).",
+                  ""]
+
+
 def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, ok: bool, seconds: float,
              sha: str | None) -> str:
-    ref_l = ref["largest_component_d_max_60"]
     out = ["# Calibration of the synthetic North Atlantic day", "",
            "Synthetic day (`SyntheticDayParams()`, seed "
            f"{DEFAULT_SEED}, 984 flights) vs the study's published statistics "
@@ -90,16 +103,8 @@ def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, ok: bool,
            "< 30 NM, |Δalt| < 1000 ft, |s − t| < d_max + 3 (strict), study clustering, components of "
            "the conflict graph (isolated flights excluded from the component count). Relative error = "
            "(synthetic − study) / study; the target is ±25 % everywhere.", "",
-           "| d_max | raw conflicts (synthetic / study / err) | clustered conflicts | flights in graph "
-           "| isolated flights | components |",
-           "|---:|---:|---:|---:|---:|---:|"]
-    for r in rows:
-        cells = [f"{r[s][0]:,} / {r[s][1]:,} / {r[s][2]:+.1%}" for s in STATS]
-        out.append(f"| {r['d_max']} | " + " | ".join(cells) + " |")
-    out += ["",
-            f"Largest component at d_max = 60: **{largest[0]} flights, {largest[1]:,} conflicts** "
-            f"(study: {ref_l['flights']} flights, {ref_l['conflicts']:,} conflicts; target 150–400 flights).", "",
-            f"All statistics within ±25 %: **{'yes' if ok else 'no'}**. "
+           *table_lines(rows, largest, ref)]
+    out += [f"All statistics within ±25 %: **{'yes' if ok else 'no'}**. "
             f"Generation + statistics took {seconds:.0f} s."]
     off = [f"{SHORT[st]} at d_max = {r['d_max']} ({r[st][2]:+.1%})" for r in rows for st in STATS
            if abs(r[st][2]) > TOLERANCE]
@@ -122,9 +127,7 @@ def readme_table(readme: Path, rows, largest, ref) -> None:
     _, sep2, tail = rest.partition(README_END)
     if not (sep and sep2):
         raise SystemExit(f"{readme}: markers {README_BEGIN} / {README_END} not found")
-    lines = markdown(rows, largest, ref, ok=True, seconds=0.0, sha=None).splitlines()
-    body = [ln for ln in lines if ln.startswith("|") or ln.startswith("Largest component")]
-    table = "\n".join(body[:-1]) + "\n\n" + body[-1]
+    table = "\n".join(table_lines(rows, largest, ref)[:-1])
     readme.write_text(head + README_BEGIN + "\n" + table + "\n" + README_END + tail)
 
 

@@ -549,38 +549,44 @@ def _run_batch(model: _Compiled, S: np.ndarray, hn: np.ndarray, shared: tuple | 
     of fresh coupler errors for every read.
     """
     R = S.shape[1]
-    if shared is None:
-        spin_j = [jn[c.eid] for c in model.spin_classes]
-        clus_j = [jn[c.eid] for c in model.cluster_classes]
-        spin_buf = [np.empty((len(c.nbr), R), np.float32) for c in model.spin_classes]
-        clus_buf = [np.empty((len(c.nbr), R), np.float32) for c in model.cluster_classes]
+    spin_field = _local_fields(model.spin_classes, None if shared is None else shared[0], jn, R)
+    clus_field = _local_fields(model.cluster_classes, None if shared is None else shared[1], jn, R)
     h_spin = [np.ascontiguousarray(hn[c.start:c.stop]) for c in model.spin_classes]
     h_clus = [np.ascontiguousarray(hn[c.spins]) for c in model.cluster_classes]
     for beta in betas:
-        for k, cls in enumerate(model.spin_classes):
-            if shared is not None:
-                field = shared[0][k] @ S
-            else:
-                prod = np.take(S, cls.nbr, axis=0, out=spin_buf[k])
-                prod *= spin_j[k]
-                field = cls.incidence @ prod
+        for cls, local, h in zip(model.spin_classes, spin_field, h_spin):
             block = S[cls.start:cls.stop]
-            field += h_spin[k]
+            field = local(S)
+            field += h
             field *= block
             _flip(block, _metropolis_accept(field, beta, bits))
-        for k, cls in enumerate(model.cluster_classes):
-            if shared is not None:
-                field = shared[1][k] @ S
-            else:
-                prod = np.take(S, cls.nbr, axis=0, out=clus_buf[k])
-                prod *= clus_j[k]
-                field = cls.incidence @ prod
+        for cls, local, h in zip(model.cluster_classes, clus_field, h_clus):
             sub = S[cls.spins]
-            field += h_clus[k]
+            field = local(S)
+            field += h
             field *= sub
             gain = cls.member @ field
             _flip(sub, _metropolis_accept(gain, beta, bits)[cls.cluster_of])
             S[cls.spins] = sub
+
+
+def _local_fields(classes, ops: list | None, jn: np.ndarray | None, R: int) -> list:
+    """Per colour class, S ↦ Σ_j J_ij s_j for the class's spins: a shared CSR operator, or the
+    per-read edge products with couplings ``jn`` (E × R) into a buffer reused every sweep."""
+    if ops is not None:
+        return [op.__matmul__ for op in ops]
+
+    def per_read(c):
+        js, buf = jn[c.eid], np.empty((len(c.nbr), R), np.float32)
+
+        def field(S: np.ndarray) -> np.ndarray:
+            prod = np.take(S, c.nbr, axis=0, out=buf)
+            prod *= js
+            return c.incidence @ prod
+
+        return field
+
+    return [per_read(c) for c in classes]
 
 
 def _field_operators(model: _Compiled, j: np.ndarray) -> tuple[list, list]:

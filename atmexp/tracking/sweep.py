@@ -7,14 +7,13 @@ so that every job finds it, whichever process, node or launcher runs the job.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from mlflow.entities import ViewType
 from mlflow.tracking import MlflowClient
 
+from atmexp.atomic import atomic_path
 from atmexp.tracking.run import PARENT_TAG, RunRecorder
 from atmexp.tracking.store import open_experiment, retry
 
@@ -30,10 +29,8 @@ class ParentRef:
 
 def write_parent_ref(sweep_dir: Path, ref: ParentRef) -> None:
     sweep_dir.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=sweep_dir, prefix=".parent-", suffix=".json")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(ref.__dict__, fh)
-    os.replace(tmp, sweep_dir / PARENT_FILE)
+    with atomic_path(sweep_dir / PARENT_FILE, what="sweep record") as tmp:
+        tmp.write_text(json.dumps(ref.__dict__))
 
 
 def read_parent_ref(sweep_dir: Path) -> ParentRef | None:
