@@ -35,7 +35,10 @@ def test_twenty_parallel_jobs_lose_no_run(cli):
 
 
 def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
-    args = [*QUICK, "solver.seed=0,1,2,3"]
+    # Eight quick jobs: the kill lands after two have finished, with room to spare, even when the
+    # store is slow to answer the first poll (a sweep of four sometimes finished before the kill).
+    seeds = list(range(8))
+    args = [*QUICK, f"solver.seed={','.join(map(str, seeds))}"]
     cmd = [sys.executable, "-m", "atmexp", "-m", f"tracking.uri={cli.uri}",
            f"hydra.sweep.dir={cli.tmp / 'sweep1'}", *args]
     proc = subprocess.Popen(cmd, cwd=cli.tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -55,14 +58,14 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     proc.wait()
     _, before = sweep_runs(cli)
     finished_before = {k.data.tags["atmexp.fingerprint"]: k.info.run_id for k in before if k.info.status == "FINISHED"}
-    assert 2 <= len(finished_before) < 4
+    assert 2 <= len(finished_before) < len(seeds)
 
     res = cli(*args, multirun=True)  # the same command (a new sweep dir, as after a restart)
     assert res.returncode == 0, res.stderr[-2000:]
     parents, kids = sweep_runs(cli)
     assert len(parents) == 1  # the same parent run, resumed
     done = [k for k in kids if k.info.status == "FINISHED"]
-    assert sorted(int(k.data.params["solver.seed"]) for k in done) == [0, 1, 2, 3]
+    assert sorted(int(k.data.params["solver.seed"]) for k in done) == seeds
     for fp, run_id in finished_before.items():  # not redone
         assert [k.info.run_id for k in done if k.data.tags["atmexp.fingerprint"] == fp] == [run_id]
     # the job killed mid-run never looks complete
@@ -71,4 +74,4 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     forced = cli(*args, "+force=true", multirun=True)
     assert forced.returncode == 0, forced.stderr[-2000:]
     parents, kids = sweep_runs(cli)
-    assert len([k for k in kids if k.info.status == "FINISHED"]) >= 8  # everything ran again
+    assert len([k for k in kids if k.info.status == "FINISHED"]) >= 2 * len(seeds)  # everything ran again
