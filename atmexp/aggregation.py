@@ -57,7 +57,7 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
 
         with tempfile.TemporaryDirectory(prefix="atmexp-aggregate-") as tmp:
             fetch = lambda run_id, path: fetch_artifact(ref, run_id, path, tmp)  # noqa: E731
-            out = FIGURES[figure](finished, groups, study=study_statistics(), options=agg, fetch=fetch,
+            out = FIGURES[figure](finished, groups, study=study_statistics(), options=dict(agg.get("options") or {}), fetch=fetch,
                                   out=Path(tmp) / f"{figure}.png")
             rec.log_file(out.png, "figures")
             if out.comparison:

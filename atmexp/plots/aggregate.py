@@ -328,7 +328,7 @@ def fig13_t99(rows, groups, *, study, options, fetch, out) -> FigureResult:
     return FigureResult(png, metrics={"t99_us_median": float(np.nanmedian([_f(r, "t99_us") for r in rows]))})
 
 
-def _best_per_instance(rows, instance_keys=("instance.index", "discretization.delay_step")) -> list[dict]:
+def _best_per_instance(rows, instance_keys=("instance_fingerprint", "discretization.delay_step")) -> list[dict]:
     """For each instance, the row with the largest success probability over the J_F sweep."""
     best: dict[tuple, dict] = {}
     for r in rows:
@@ -366,8 +366,12 @@ def fig14_jf_sweep(rows, groups, *, study, options, fetch, out) -> FigureResult:
 
 
 def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureResult:
+    """Optimal J_F: per instance, the relative-units run with the largest p. Fixed: the study's
+    J_F = -1 in absolute units (``options.fixed_chain_strength``); other absolute runs are left out."""
+    fixed_strength = float(options.get("fixed_chain_strength", 1.0))
     rel = [r for r in rows if r.get("embedding.chain_strength_mode") == "relative"]
-    fixed = [r for r in rows if r.get("embedding.chain_strength_mode") == "absolute"]
+    fixed = [r for r in rows if r.get("embedding.chain_strength_mode") == "absolute"
+             and _f(r, "embedding.chain_strength") == fixed_strength]
     # T99 at the best J_F is that run's own T99 (same reads, same anneal time).
     best = _best_per_instance(rel)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)

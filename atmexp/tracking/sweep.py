@@ -113,9 +113,14 @@ def close_parent(ref: ParentRef, *, tags: dict) -> None:
     rec.finish()
 
 
+# A rank sweep's params do not say which component a job got; its instance fingerprint does.
+ROW_TAGS = ("instance_fingerprint",)
+
+
 def run_row(run) -> dict:
-    """A child run as a flat row: run_id, status, its params and metrics by name."""
-    return {"run_id": run.info.run_id, "status": run.info.status, **run.data.params, **run.data.metrics}
+    """A child run as a flat row: run_id, status, its instance's fingerprint, params and metrics by name."""
+    identity = {k: run.data.tags[k] for k in ROW_TAGS if k in run.data.tags}
+    return {"run_id": run.info.run_id, "status": run.info.status, **identity, **run.data.params, **run.data.metrics}
 
 
 def fetch_artifact(ref: ParentRef, run_id: str, path: str, dest: str) -> Path | None:

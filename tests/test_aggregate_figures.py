@@ -1,0 +1,47 @@
+"""The J_F-sweep figures pick the best run per instance, and Fig. 15's fixed curve is J_F = -1
+absolute only; checked on hand-made child rows whose answers are worked out below."""
+
+from __future__ import annotations
+
+import pytest
+
+from atmexp.plots.aggregate import fig15_t99_optimal_jf, fig16_success_vs_cmax
+from atmexp.tasks.common import study_statistics
+
+
+def _row(fp, mode, strength, p, t99, *, c_max=5.0, nf=4, nc=3, step=6):
+    return {"status": "FINISHED", "instance_fingerprint": fp, "instance.index": "None",
+            "discretization.delay_step": str(step), "embedding.chain_strength_mode": mode,
+            "embedding.chain_strength": str(strength), "success_probability": p, "t99_us": t99,
+            "c_max": c_max, "num_flights": float(nf), "num_conflicts": float(nc)}
+
+
+# Three instances of a rank sweep: the params alone (instance.index=None) do not tell them apart.
+ROWS = [
+    _row("a", "relative", 0.5, 0.40, 100.0), _row("a", "relative", 1.0, 0.20, 300.0),
+    _row("b", "relative", 0.5, 0.05, 900.0), _row("b", "relative", 1.0, 0.10, 500.0),
+    _row("c", "relative", 0.5, 0.30, 200.0, nf=5), _row("c", "relative", 1.0, 0.01, 4000.0, nf=5),
+    _row("a", "absolute", 1.0, 0.15, 700.0), _row("b", "absolute", 1.0, 0.02, 2000.0),
+    _row("c", "absolute", 1.0, 0.03, 1500.0, nf=5),
+    # absolute J_F = -0.5 is swept too, but it is not the study's fixed J_F = -1
+    _row("a", "absolute", 0.5, 0.90, 1.0), _row("b", "absolute", 0.5, 0.90, 1.0),
+]
+
+
+def test_fig15_optimal_per_instance_and_fixed_is_jf_minus_one(tmp_path):
+    out = fig15_t99_optimal_jf(ROWS, [], study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
+    # best per instance by p: a -> 100, b -> 500, c -> 200; median 200
+    assert out.metrics["t99_us_median_optimal_jf"] == pytest.approx(200.0)
+    # fixed J_F = -1 absolute: 700, 2000, 1500; median 1500
+    assert out.metrics["t99_us_median_fixed_jf"] == pytest.approx(1500.0)
+    assert (tmp_path / "f.png").stat().st_size > 0
+
+
+def test_fig16_one_point_per_instance(tmp_path):
+    rows = [r for r in ROWS if r["embedding.chain_strength_mode"] == "relative"]
+    rows[2]["c_max"] = rows[3]["c_max"] = 28.0  # instance b sits near the precision limit
+    out = fig16_success_vs_cmax(rows, [], study=study_statistics(), options={"precision_limit": 30},
+                                fetch=None, out=tmp_path / "g.png")
+    # below 15: a (best 0.40) and c (best 0.30) -> median 0.35; near the limit: b's best 0.10
+    assert out.metrics["p_median_below_half_limit"] == pytest.approx(0.35)
+    assert out.metrics["p_median_near_limit"] == pytest.approx(0.10)
