@@ -100,11 +100,20 @@ def latest_children(ref: ParentRef) -> list:
 
 
 def finished_child(ref: ParentRef, job_fingerprint: str):
-    """A FINISHED child of the parent with this job fingerprint, or None."""
-    for run in children(ref):
-        if run.data.tags.get(FINGERPRINT_TAG) == job_fingerprint and run.info.status == "FINISHED":
-            return run
-    return None
+    """A FINISHED child of the parent with this job fingerprint, or None.
+
+    One filtered query per job: fetching every child instead made resuming a sweep quadratic
+    (a 372-job sweep spent minutes per job just deciding to skip it)."""
+    runs = retry(
+        MlflowClient(ref.tracking_uri).search_runs,
+        [ref.experiment_id],
+        filter_string=(f"tags.`{PARENT_TAG}` = '{ref.run_id}' and tags.`{FINGERPRINT_TAG}` = '{job_fingerprint}'"
+                       " and attributes.status = 'FINISHED'"),
+        run_view_type=ViewType.ACTIVE_ONLY,
+        order_by=["attributes.start_time DESC"],
+        max_results=1,
+    )
+    return runs[0] if runs else None
 
 
 def close_parent(ref: ParentRef, *, tags: dict) -> None:
