@@ -22,18 +22,18 @@ ROWS = [
     _row("b", "relative", 0.5, 0.05, 900.0), _row("b", "relative", 1.0, 0.10, 500.0),
     _row("c", "relative", 0.5, 0.30, 200.0, nf=5), _row("c", "relative", 1.0, 0.01, 4000.0, nf=5),
     _row("a", "absolute", 1.0, 0.15, 700.0), _row("b", "absolute", 1.0, 0.02, 2000.0),
-    _row("c", "absolute", 1.0, 0.03, 1500.0, nf=5),
+    _row("c", "absolute", 1.0, 0.50, 50.0, nf=5),  # the fixed J_F beats every relative one on c
     # absolute J_F = -0.5 is swept too, but it is not the study's fixed J_F = -1
-    _row("a", "absolute", 0.5, 0.90, 1.0), _row("b", "absolute", 0.5, 0.90, 1.0),
+    _row("a", "absolute", 0.5, 0.01, 9000.0), _row("b", "absolute", 0.5, 0.01, 9000.0),
 ]
 
 
 def test_fig15_optimal_per_instance_and_fixed_is_jf_minus_one(tmp_path):
     out = fig15_t99_optimal_jf(ROWS, [], study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
-    # best per instance by p: a -> 100, b -> 500, c -> 200; median 200
-    assert out.metrics["t99_us_median_optimal_jf"] == pytest.approx(200.0)
-    # fixed J_F = -1 absolute: 700, 2000, 1500; median 1500
-    assert out.metrics["t99_us_median_fixed_jf"] == pytest.approx(1500.0)
+    # best per instance by p over every J_F tried: a -> 100, b -> 500, c -> 50 (absolute); median 100
+    assert out.metrics["t99_us_median_optimal_jf"] == pytest.approx(100.0)
+    # fixed J_F = -1 absolute only: 700, 2000, 50; median 700 (with the J_F = -0.5 runs it would be 2000)
+    assert out.metrics["t99_us_median_fixed_jf"] == pytest.approx(700.0)
     assert (tmp_path / "f.png").stat().st_size > 0
 
 

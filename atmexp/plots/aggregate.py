@@ -366,16 +366,18 @@ def fig14_jf_sweep(rows, groups, *, study, options, fetch, out) -> FigureResult:
 
 
 def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureResult:
-    """Optimal J_F: per instance, the relative-units run with the largest p. Fixed: the study's
-    J_F = -1 in absolute units (``options.fixed_chain_strength``); other absolute runs are left out."""
+    """Optimal J_F: per instance, the run with the largest p over every J_F tried (both units), so
+    never worse than the fixed one. Fixed: the study's J_F = -1 in absolute units
+    (``options.fixed_chain_strength``). T99 at the best J_F is that run's own T99 (same reads and
+    anneal time)."""
     fixed_strength = float(options.get("fixed_chain_strength", 1.0))
-    rel = [r for r in rows if r.get("embedding.chain_strength_mode") == "relative"]
     fixed = [r for r in rows if r.get("embedding.chain_strength_mode") == "absolute"
              and _f(r, "embedding.chain_strength") == fixed_strength]
-    # T99 at the best J_F is that run's own T99 (same reads, same anneal time).
-    best = _best_per_instance(rel)
+    best = _best_per_instance(rows)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for label, sel, colour in (("optimal $J_F$", best, None), ("$J_F$ = −1 absolute", fixed, "0.6")):
+    steps = sorted({_f(r, "discretization.delay_step") for r in rows})
+    colours = {s: f"C{k}" for k, s in enumerate(steps)}
+    for label, sel, style in (("optimal $J_F$", best, "o-"), ("$J_F$ = −1 absolute", fixed, "s--")):
         for x_key, ax in zip(("num_flights", "num_conflicts"), axes):
             for (step,), part in _split(sel, "discretization.delay_step").items():
                 g = grouped(part, by=[x_key], metrics=["t99_us"])
@@ -383,7 +385,8 @@ def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureR
                 med = np.array([e["t99_us_median"] for e in g])
                 ax.errorbar(xs, med, yerr=[med - np.array([e["t99_us_p35"] for e in g]),
                                            np.array([e["t99_us_p65"] for e in g]) - med],
-                            fmt="o-", color=colour, capsize=2, label=f"{label}, $Δ_d$={step}")
+                            fmt=style, color=colours.get(float(step)), mfc="none" if "--" in style else None,
+                            capsize=2, label=f"{label}, $Δ_d$={step}")
             ax.set_yscale("log")
             ax.set_xlabel({"num_flights": "$N_f$", "num_conflicts": "$N_c$"}[x_key])
     axes[0].set_ylabel("median $T_{99}$ [µs]")
