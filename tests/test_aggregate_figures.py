@@ -45,3 +45,10 @@ def test_fig16_one_point_per_instance(tmp_path):
     # below 15: a (best 0.40) and c (best 0.30) -> median 0.35; near the limit: b's best 0.10
     assert out.metrics["p_median_below_half_limit"] == pytest.approx(0.35)
     assert out.metrics["p_median_near_limit"] == pytest.approx(0.10)
+
+
+def test_grouped_orders_numbers_and_logged_lists_numerically():
+    from atmexp.metrics.aggregate import grouped
+
+    rows = [{"k": v, "m": 1.0} for v in ["[12]", "[6]", "[9]", "x", "2.5", "[6, 12]", "60"]]
+    assert [g["k"] for g in grouped(rows, by=["k"], metrics=["m"])] == ["2.5", "[6]", "[6, 12]", "[9]", "[12]", "60", "x"]

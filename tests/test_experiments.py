@@ -4,6 +4,8 @@ the parent run; task=report renders them into one self-contained page."""
 from __future__ import annotations
 
 import re
+import shutil
+import subprocess
 
 import pytest
 from hydra import compose, initialize_config_dir
@@ -67,10 +69,18 @@ def test_rank_sweeps_fit_the_shipped_day():
     assert pools, "some experiment sweeps over instance.rank"
 
 
-def test_shrunk_experiment_aggregates_on_parent_and_report_renders(cli, tmp_path):
+def _shrunk_fig14_and_report(cli, tmp_path):
     res = cli("+experiment=fig14_jf_sweep", "embedding.chain_strength=0.25,1.0", "embedding.seed=0",
               "solver.num_reads=500", "metrics.bootstrap_resamples=100", multirun=True)
     assert res.returncode == 0, res.stderr[-2000:]
+    out = tmp_path / "report.html"
+    res = cli("task=report", "task.experiments=[fig14_jf_sweep,fig13_t99]", f"task.output={out}")
+    assert res.returncode == 0, res.stderr[-2000:]
+    return out
+
+
+def test_shrunk_experiment_aggregates_on_parent_and_report_renders(cli, tmp_path):
+    out = _shrunk_fig14_and_report(cli, tmp_path)
     client = cli.client()
     exp = client.get_experiment_by_name("fig14_jf_sweep")
     runs = client.search_runs([exp.experiment_id])
@@ -83,11 +93,26 @@ def test_shrunk_experiment_aggregates_on_parent_and_report_renders(cli, tmp_path
     best = max(k.data.metrics["success_probability"] for k in kids)
     assert parent.data.metrics["p_at_jf_opt"] == pytest.approx(best)
 
-    out = tmp_path / "report.html"
-    res = cli("task=report", "task.experiments=[fig14_jf_sweep,fig13_t99]", f"task.output={out}")
-    assert res.returncode == 0, res.stderr[-2000:]
     page = out.read_text()
     assert page.startswith("<!doctype html>") and page.rstrip().endswith("</html>")
     assert len(re.findall(r"src='data:image/png;base64,", page)) >= 1  # images inline, nothing external
     assert "atmexp -m +experiment=fig14_jf_sweep" in page and "Not run yet" in page  # fig13 was not run
     assert not re.search(r"(src|href)=['\"]https?://", page)
+
+
+BROWSER = next((b for b in ("chromium-headless-shell", "chromium", "google-chrome") if shutil.which(b)), None)
+
+
+@pytest.mark.skipif(BROWSER is None, reason="no headless Chromium on PATH (apt install chromium-headless-shell)")
+def test_report_renders_in_headless_browser(cli, tmp_path):
+    """The page as a browser parses it: one section per experiment, every inline image kept."""
+    out = _shrunk_fig14_and_report(cli, tmp_path)
+    flags = ["--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'profile'}"]
+    dom = subprocess.run([BROWSER, *flags, "--dump-dom", out.as_uri()], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert len(re.findall(r"<h2", dom)) == 2
+    assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", dom)) == out.read_text().count("src='data:image/png")
+    shot = tmp_path / "report.png"
+    subprocess.run([BROWSER, *flags, "--window-size=1200,2000", f"--screenshot={shot}", out.as_uri()],
+                   capture_output=True, timeout=120, check=True, cwd=tmp_path)
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000

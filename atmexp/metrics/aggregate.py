@@ -30,8 +30,11 @@ def _number(v):
 
 
 def _sort_key(value):
-    v = _number(value)
-    return (0, v, "") if isinstance(v, float) else (1, 0.0, str(v))
+    """Numbers, and lists of numbers as MLflow logs them ("[6, 12]"), in numeric order; then text."""
+    nums = [_number(p.strip()) for p in str(value).strip("[]").split(",")]
+    if all(isinstance(n, float) for n in nums):
+        return (0, tuple(nums), "")
+    return (1, (), str(value))
 
 
 def grouped(rows: Sequence[dict], *, by: Sequence[str], metrics: Sequence[str]) -> list[dict]:
