@@ -75,3 +75,25 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     assert forced.returncode == 0, forced.stderr[-2000:]
     parents, kids = sweep_runs(cli)
     assert len([k for k in kids if k.info.status == "FINISHED"]) >= 2 * len(seeds)  # everything ran again
+
+
+def test_forced_sweep_marks_the_abandoned_parent_killed(tmp_path):
+    """+force=true after a killed sweep: the old parent (still RUNNING) becomes KILLED and names its
+    successor; a FINISHED parent of the same sweep keeps its status."""
+    from mlflow.tracking import MlflowClient
+
+    from atmexp.tracking.sweep import open_parent
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    kw = dict(artifact_location=None, run_name="s", tags={}, params={}, sweep_fingerprint="f" * 64)
+    done, _ = open_parent(uri, "e", **kw)
+    client = MlflowClient(uri)
+    client.set_terminated(done.run_id, status="FINISHED")
+    abandoned, resumed = open_parent(uri, "e", resume=False, **kw)
+    assert not resumed  # (a killed sweep leaves its parent RUNNING, as this one is)
+    new, resumed = open_parent(uri, "e", resume=False, **kw)
+    assert not resumed and new.run_id not in (done.run_id, abandoned.run_id)
+    old = client.get_run(abandoned.run_id)
+    assert old.info.status == "KILLED" and old.data.tags["atmexp.superseded_by"] == new.run_id
+    assert client.get_run(done.run_id).info.status == "FINISHED"
+    assert client.get_run(new.run_id).info.status == "RUNNING"

@@ -56,23 +56,28 @@ def open_parent(
     resume: bool = True,
 ) -> tuple[ParentRef, bool]:
     """(parent, resumed): with ``resume``, the latest parent of the same sweep fingerprint is
-    reopened (rerunning a sweep's command continues that sweep); otherwise a new parent starts."""
+    reopened (rerunning a sweep's command continues that sweep); otherwise a new parent starts,
+    and an earlier parent of the same sweep still marked RUNNING (its sweep was killed) is marked
+    KILLED with the tag ``atmexp.superseded_by``, so no abandoned sweep looks in progress."""
     client, exp_id = open_experiment(uri, experiment, artifact_location=artifact_location)
-    if resume:
-        previous = retry(
-            client.search_runs,
-            [exp_id],
-            filter_string=f"tags.`{SWEEP_FINGERPRINT_TAG}` = '{sweep_fingerprint}'",
-            order_by=["attributes.start_time DESC"],
-            max_results=1,
-        )
-        if previous:
-            run_id = previous[0].info.run_id
-            retry(client.update_run, run_id, status="RUNNING")
-            return ParentRef(uri, exp_id, run_id), True
+    previous = retry(
+        client.search_runs,
+        [exp_id],
+        filter_string=f"tags.`{SWEEP_FINGERPRINT_TAG}` = '{sweep_fingerprint}'",
+        order_by=["attributes.start_time DESC"],
+        max_results=1 if resume else 1000,
+    )
+    if resume and previous:
+        run_id = previous[0].info.run_id
+        retry(client.update_run, run_id, status="RUNNING")
+        return ParentRef(uri, exp_id, run_id), True
     tags = {"atmexp.role": "sweep", SWEEP_FINGERPRINT_TAG: sweep_fingerprint, **tags}
     rec = RunRecorder.start(client, exp_id, run_name=run_name, tags=tags)
     rec.log_params(params)
+    for old in previous:
+        if old.info.status == "RUNNING":
+            retry(client.set_tag, old.info.run_id, "atmexp.superseded_by", rec.run_id)
+            retry(client.set_terminated, old.info.run_id, status="KILLED")
     return ParentRef(uri, exp_id, rec.run_id), False
 
 
