@@ -57,8 +57,8 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
 
         with tempfile.TemporaryDirectory(prefix="atmexp-aggregate-") as tmp:
             fetch = lambda run_id, path: fetch_artifact(ref, run_id, path, tmp)  # noqa: E731
-            out = FIGURES[figure](finished, groups, study=study_statistics(), options=dict(agg.get("options") or {}), fetch=fetch,
-                                  out=Path(tmp) / f"{figure}.png")
+            out = FIGURES[figure](finished, groups, study=study_statistics(), options=dict(agg.get("options") or {}),
+                                  fetch=fetch, out=Path(tmp) / f"{figure}.png")
             rec.log_file(out.png, "figures")
             if out.comparison:
                 rec.log_text(to_csv(out.comparison), "comparison_with_study.csv")

@@ -64,3 +64,9 @@ class Cli:
 @pytest.fixture
 def cli(tmp_path: Path) -> Cli:
     return Cli(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def module_cli(tmp_path_factory) -> Cli:
+    """One CLI and store for a module's tests that read the same expensive runs."""
+    return Cli(tmp_path_factory.mktemp("cli"))

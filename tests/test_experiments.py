@@ -69,18 +69,21 @@ def test_rank_sweeps_fit_the_shipped_day():
     assert pools, "some experiment sweeps over instance.rank"
 
 
-def _shrunk_fig14_and_report(cli, tmp_path):
+@pytest.fixture(scope="module")
+def shrunk_report(module_cli):
+    """A shrunk fig14 sweep and the report of it (fig13 left unrun): (cli, report path)."""
+    cli = module_cli
     res = cli("+experiment=fig14_jf_sweep", "embedding.chain_strength=0.25,1.0", "embedding.seed=0",
               "solver.num_reads=500", "metrics.bootstrap_resamples=100", multirun=True)
     assert res.returncode == 0, res.stderr[-2000:]
-    out = tmp_path / "report.html"
+    out = cli.tmp / "report.html"
     res = cli("task=report", "task.experiments=[fig14_jf_sweep,fig13_t99]", f"task.output={out}")
     assert res.returncode == 0, res.stderr[-2000:]
-    return out
+    return cli, out
 
 
-def test_shrunk_experiment_aggregates_on_parent_and_report_renders(cli, tmp_path):
-    out = _shrunk_fig14_and_report(cli, tmp_path)
+def test_shrunk_experiment_aggregates_on_parent_and_report_renders(shrunk_report):
+    cli, out = shrunk_report
     client = cli.client()
     exp = client.get_experiment_by_name("fig14_jf_sweep")
     runs = client.search_runs([exp.experiment_id])
@@ -104,9 +107,9 @@ BROWSER = next((b for b in ("chromium-headless-shell", "chromium", "google-chrom
 
 
 @pytest.mark.skipif(BROWSER is None, reason="no headless Chromium on PATH (apt install chromium-headless-shell)")
-def test_report_renders_in_headless_browser(cli, tmp_path):
+def test_report_renders_in_headless_browser(shrunk_report, tmp_path):
     """The page as a browser parses it: one section per experiment, every inline image kept."""
-    out = _shrunk_fig14_and_report(cli, tmp_path)
+    _, out = shrunk_report
     flags = ["--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'profile'}"]
     dom = subprocess.run([BROWSER, *flags, "--dump-dom", out.as_uri()], capture_output=True, text=True,
                          timeout=120, check=True).stdout

@@ -377,7 +377,7 @@ def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureR
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     steps = sorted({_f(r, "discretization.delay_step") for r in rows})
     colours = {s: f"C{k}" for k, s in enumerate(steps)}
-    for label, sel, style in (("optimal $J_F$", best, "o-"), ("$J_F$ = −1 absolute", fixed, "s--")):
+    for label, sel, style, face in (("optimal $J_F$", best, "o-", None), ("$J_F$ = −1 absolute", fixed, "s--", "none")):
         for x_key, ax in zip(("num_flights", "num_conflicts"), axes):
             for (step,), part in _split(sel, "discretization.delay_step").items():
                 g = grouped(part, by=[x_key], metrics=["t99_us"])
@@ -385,7 +385,7 @@ def fig15_t99_optimal_jf(rows, groups, *, study, options, fetch, out) -> FigureR
                 med = np.array([e["t99_us_median"] for e in g])
                 ax.errorbar(xs, med, yerr=[med - np.array([e["t99_us_p35"] for e in g]),
                                            np.array([e["t99_us_p65"] for e in g]) - med],
-                            fmt=style, color=colours.get(float(step)), mfc="none" if "--" in style else None,
+                            fmt=style, color=colours.get(float(step)), mfc=face,
                             capsize=2, label=f"{label}, $Δ_d$={step}")
             ax.set_yscale("log")
             ax.set_xlabel({"num_flights": "$N_f$", "num_conflicts": "$N_c$"}[x_key])

@@ -42,6 +42,7 @@ def read_parent_ref(sweep_dir: Path) -> ParentRef | None:
 
 FINGERPRINT_TAG = "atmexp.fingerprint"
 SWEEP_FINGERPRINT_TAG = "atmexp.sweep_fingerprint"
+MAX_RUNS = 50_000  # per search: far above any sweep's size
 
 
 def open_parent(
@@ -60,12 +61,14 @@ def open_parent(
     and an earlier parent of the same sweep still marked RUNNING (its sweep was killed) is marked
     KILLED with the tag ``atmexp.superseded_by``, so no abandoned sweep looks in progress."""
     client, exp_id = open_experiment(uri, experiment, artifact_location=artifact_location)
+    where = f"tags.`{SWEEP_FINGERPRINT_TAG}` = '{sweep_fingerprint}'"
+    # Resuming needs the latest parent of any status; a forced start, the abandoned (RUNNING) ones.
     previous = retry(
         client.search_runs,
         [exp_id],
-        filter_string=f"tags.`{SWEEP_FINGERPRINT_TAG}` = '{sweep_fingerprint}'",
+        filter_string=where if resume else f"{where} and attributes.status = 'RUNNING'",
         order_by=["attributes.start_time DESC"],
-        max_results=1 if resume else 1000,
+        max_results=1 if resume else MAX_RUNS,
     )
     if resume and previous:
         run_id = previous[0].info.run_id
@@ -75,21 +78,22 @@ def open_parent(
     rec = RunRecorder.start(client, exp_id, run_name=run_name, tags=tags)
     rec.log_params(params)
     for old in previous:
-        if old.info.status == "RUNNING":
-            retry(client.set_tag, old.info.run_id, "atmexp.superseded_by", rec.run_id)
-            retry(client.set_terminated, old.info.run_id, status="KILLED")
+        retry(client.set_tag, old.info.run_id, "atmexp.superseded_by", rec.run_id)
+        retry(client.set_terminated, old.info.run_id, status="KILLED")
     return ParentRef(uri, exp_id, rec.run_id), False
 
 
-def children(ref: ParentRef) -> list:
-    """Every child run of the parent (MLflow ``Run`` objects), newest first."""
+def children(ref: ParentRef, *, where: str = "", max_results: int = MAX_RUNS) -> list:
+    """The child runs of the parent (MLflow ``Run`` objects), newest first; ``where`` narrows the
+    search with further MLflow filter clauses."""
+    clauses = [f"tags.`{PARENT_TAG}` = '{ref.run_id}'", *([where] if where else [])]
     return retry(
         MlflowClient(ref.tracking_uri).search_runs,
         [ref.experiment_id],
-        filter_string=f"tags.`{PARENT_TAG}` = '{ref.run_id}'",
+        filter_string=" and ".join(clauses),
         run_view_type=ViewType.ACTIVE_ONLY,
         order_by=["attributes.start_time DESC"],
-        max_results=50000,
+        max_results=max_results,
     )
 
 
@@ -109,15 +113,8 @@ def finished_child(ref: ParentRef, job_fingerprint: str):
 
     One filtered query per job: fetching every child instead made resuming a sweep quadratic
     (a 372-job sweep spent minutes per job just deciding to skip it)."""
-    runs = retry(
-        MlflowClient(ref.tracking_uri).search_runs,
-        [ref.experiment_id],
-        filter_string=(f"tags.`{PARENT_TAG}` = '{ref.run_id}' and tags.`{FINGERPRINT_TAG}` = '{job_fingerprint}'"
-                       " and attributes.status = 'FINISHED'"),
-        run_view_type=ViewType.ACTIVE_ONLY,
-        order_by=["attributes.start_time DESC"],
-        max_results=1,
-    )
+    runs = children(ref, where=f"tags.`{FINGERPRINT_TAG}` = '{job_fingerprint}' and attributes.status = 'FINISHED'",
+                    max_results=1)
     return runs[0] if runs else None
 
 
