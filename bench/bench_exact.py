@@ -3,6 +3,11 @@
     python bench/bench_exact.py                                  # the study grids at 18 and 60
     python bench/bench_exact.py --dmax 60 --steps 1,4 --timeout 600 --encoding order
     python bench/bench_exact.py --dmax 18 --steps 3 --cross-check  # order vs direct, same optima
+    python bench/bench_exact.py --dmax 60 --encoding order_side --baseline order:g3
+
+``--baseline ENCODING:SOLVER`` also solves every component that way in the same run and prints, per
+Δ_d, its counts, the ratio of total times (baseline / this) and the lower bounds of both on every
+component either leaves open; their optima must agree (counted as mismatches).
 
 For each (d_max, Δ_d) it prints the number of components solved, proven optimal, proven
 infeasible and timed out, the time of the largest component (with its status and bounds), the slowest
@@ -37,7 +42,7 @@ import pysat  # noqa: E402
 from atmexp.conflicts.cluster import cluster_conflicts  # noqa: E402
 from atmexp.conflicts.detect import detect_raw_conflicts  # noqa: E402
 from atmexp.data.trajdata import read_trajdata  # noqa: E402
-from atmexp.exact.delay_maxsat import solve_delays  # noqa: E402
+from atmexp.exact.delay_maxsat import DEFAULT_SOLVER, ENCODINGS, solve_delays  # noqa: E402
 from atmexp.instances.graph import components  # noqa: E402
 from atmexp.qubo.model import DelayGrid  # noqa: E402
 
@@ -63,8 +68,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dmax", default="18,60", help="comma-separated d_max values")
     ap.add_argument("--steps", default=None, help="comma-separated Δ_d (default: the study's grid per d_max)")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per component")
-    ap.add_argument("--encoding", default="order", choices=("order", "direct"))
-    ap.add_argument("--solver", default="g3")
+    ap.add_argument("--encoding", default="order", choices=ENCODINGS)
+    ap.add_argument("--solver", default=DEFAULT_SOLVER)
+    ap.add_argument("--baseline", default=None, metavar="ENCODING:SOLVER",
+                    help="also solve with this encoding and SAT back-end and compare (e.g. order:g3)")
     ap.add_argument("--no-exhaust", action="store_true")
     ap.add_argument("--no-minz", action="store_true")
     ap.add_argument("--largest", type=int, default=0, help="only the N largest components (0: all)")
@@ -76,6 +83,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lambdas", default="0.25:2.0:0.25", help="start:stop:step of both λ axes")
     ap.add_argument("--workers", type=int, default=1)
     args = ap.parse_args(argv)
+    if args.baseline:
+        base_enc, _, base_solver = args.baseline.partition(":")
+        if base_enc not in ENCODINGS:
+            ap.error(f"--baseline: encoding must be one of {', '.join(ENCODINGS)}, not {base_enc!r}")
+        base_solver = base_solver or DEFAULT_SOLVER
     if args.validity:
         return validity_main(args)
 
@@ -114,6 +126,14 @@ def main(argv: list[str] | None = None) -> int:
                     if alt.status != "timeout" and sol.status != "timeout" and (
                             alt.status != sol.status or alt.total_delay != sol.total_delay):
                         mismatches += 1
+                if args.baseline:
+                    alt = solve_delays(c.instance, grid=grid, encoding=base_enc, timeout_s=args.timeout,
+                                       solver=base_solver, exhaust=not args.no_exhaust, minz=not args.no_minz)
+                    row.update(baseline_status=alt.status, baseline_lower_bound=alt.lower_bound,
+                               baseline_time_s=alt.time_s)
+                    if alt.status != "timeout" and sol.status != "timeout" and (
+                            alt.status != sol.status or alt.total_delay != sol.total_delay):
+                        mismatches += 1
                 rows.append(row)
                 last = row
             line = (f"  Δd={step:>2}: {len(comps)} solved, {counts['optimal']} optimal, {counts['infeasible']} infeasible,"
@@ -126,9 +146,20 @@ def main(argv: list[str] | None = None) -> int:
             slow = max((r for r in rows if r["d_max"] == dmax and r["step"] == step), key=lambda r: r["time_s"])
             line += (f"; slowest ({slow['flights']} fl / {slow['conflicts']} cf): {slow['status']} in"
                      f" {slow['time_s']:.2f} s; total {total_t:.1f} s")
-            if args.cross_check:
-                line += f"; cross-check mismatches {mismatches}"
+            if args.cross_check or args.baseline:
+                line += f"; mismatches {mismatches}"
             print(line, flush=True)
+            if args.baseline:
+                cell = [r for r in rows if r["d_max"] == dmax and r["step"] == step]
+                b_open = sum(r["baseline_status"] == "timeout" for r in cell)
+                b_t = sum(r["baseline_time_s"] for r in cell)
+                print(f"      baseline {args.baseline}: {len(cell) - b_open} decided, {b_open} timeouts, total"
+                      f" {b_t:.1f} s; time ratio baseline/this {b_t / max(total_t, 1e-9):.2f}")
+                for r in cell:
+                    if "timeout" in (r["status"], r["baseline_status"]):
+                        print(f"      component {r['component']} ({r['flights']} fl / {r['conflicts']} cf): lower bound"
+                              f" {r['lower_bound']:g} ({r['status']}, {r['time_s']:.0f} s) vs baseline"
+                              f" {r['baseline_lower_bound']:g} ({r['baseline_status']}, {r['baseline_time_s']:.0f} s)")
             for r in rows:
                 if r["d_max"] == dmax and r["step"] == step and r["status"] == "timeout" and r is not last:
                     print(f"      timeout: component {r['component']} ({r['flights']} fl / {r['conflicts']} cf)"

@@ -1,4 +1,4 @@
-"""RC2's optimum against brute force, the two encodings against each other, and certification."""
+"""RC2's optimum against brute force in every encoding, and certification."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from atmexp.exact import solve_delays
+from atmexp.exact.delay_maxsat import ENCODINGS
 from atmexp.exact.reference import reference_from_delays
 from atmexp.instances import Instance
 from atmexp.instances.generator import random_instance
@@ -32,7 +33,7 @@ def brute_force_delays(inst: Instance, grid: DelayGrid):
     return best
 
 
-@pytest.mark.parametrize("encoding", ["order", "direct"])
+@pytest.mark.parametrize("encoding", ENCODINGS)
 @pytest.mark.parametrize("seed", range(12))
 def test_rc2_equals_brute_force(seed, encoding):
     rng = np.random.default_rng(1000 + seed)
@@ -56,7 +57,7 @@ def test_rc2_equals_brute_force(seed, encoding):
 def test_infeasible_grid_is_reported():
     # three mutually conflicting flights at Δ = 0 need three distinct delays; {0, 18} has two
     inst = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2), (1, 2)), time_limits=((0, 0),) * 3)
-    for enc in ("order", "direct"):
+    for enc in ENCODINGS:
         assert solve_delays(inst, grid=DelayGrid(delay_step=18, max_delay=18), encoding=enc).status == "infeasible"
     assert solve_delays(inst, grid=DelayGrid(delay_step=3, max_delay=6)).total_delay == 9
 

@@ -1,4 +1,4 @@
-"""The scalable delay solver: reduction, both encodings, RC2 options, bounds and sound timeouts."""
+"""The scalable delay solver: reduction, the encodings, RC2 options, bounds and sound timeouts."""
 
 from __future__ import annotations
 
@@ -47,10 +47,11 @@ def test_order_and_direct_agree_on_medium_instances(seed):
     a = solve_delays(inst, grid=grid, encoding="order")
     b = solve_delays(inst, grid=grid, encoding="direct")
     c = solve_delays(inst, grid=grid, encoding="order", exhaust=False, minz=False, heuristic=False, solver="m22")
-    assert a.status == b.status == c.status
+    d = solve_delays(inst, grid=grid, encoding="order_side", solver="g4")
+    assert a.status == b.status == c.status == d.status
     if a.status == "optimal":
-        assert a.total_delay == b.total_delay == c.total_delay
-        for s in (a, b, c):
+        assert a.total_delay == b.total_delay == c.total_delay == d.total_delay
+        for s in (a, b, c, d):
             assert inst.is_conflict_free(s.delays) and sum(s.delays.values()) == s.total_delay
             assert s.upper_bound == s.lower_bound == s.total_delay
 

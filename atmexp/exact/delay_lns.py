@@ -18,56 +18,31 @@ import time
 from pysat.examples.rc2 import RC2
 from pysat.formula import WCNF, IDPool
 
+from atmexp.exact.ladder import exclude, forbid, integer, ladder, value
 
-def _sub_wcnf(nd: int, free: list[int], nbr, a: list[int]) -> tuple[WCNF, list[list[int]]]:
-    """Order encoding of the sub-problem over ``free`` with every other flight fixed at ``a``."""
+
+def _sub_wcnf(nd: int, free: list[int], nbr, a: list[int], forbid_form: str) -> tuple[WCNF, list[list[int]]]:
+    """Order encoding of the sub-problem over ``free`` with every other flight fixed at ``a``; a
+    free pair's intervals take the ``forbid_form`` clauses (:func:`atmexp.exact.ladder.forbid`)."""
     pos = {u: k for k, u in enumerate(free)}
     pool = IDPool()
-    y = [[0] + [pool.id((k, v)) for v in range(1, nd + 1)] for k in range(len(free))]
+    y = [ladder(pool, k, nd) for k in range(len(free))]
     wcnf = WCNF()
-
-    def geq(k: int, v: int):
-        return y[k][v] if 1 <= v <= nd else (True if v <= 0 else False)
-
-    def add(lits):
-        clause = []
-        for lit, neg in lits:
-            if lit is True:
-                if not neg:
-                    return  # satisfied
-                continue
-            if lit is False:
-                if neg:
-                    return
-                continue
-            clause.append(-lit if neg else lit)
-        wcnf.append(clause)
-
-    for k in range(len(free)):
-        for v in range(1, nd):
-            wcnf.append([-y[k][v + 1], y[k][v]])
-        for v in range(1, nd + 1):
-            wcnf.append([-y[k][v]], weight=1)
+    for yk in y:
+        integer(wcnf, yk)
     for k, u in enumerate(free):
         for w, p, q in nbr[u]:
-            if w in pos:
-                j = pos[w]
-                if j < k:
-                    continue  # each pair once (nbr lists it from both sides)
-                for b in range(nd + 1):
-                    lo, hi = max(p + b, 0), min(q + b, nd)
-                    if lo <= hi:
-                        add(((geq(j, b), True), (geq(j, b + 1), False), (geq(k, lo), True), (geq(k, hi + 1), False)))
-            else:
-                lo, hi = max(a[w] + p, 0), min(a[w] + q, nd)
-                if lo <= hi:
-                    add(((geq(k, lo), True), (geq(k, hi + 1), False)))
+            if w not in pos:
+                exclude(wcnf, y[k], a[w] + p, a[w] + q)
+            elif pos[w] > k:  # each free pair once (nbr lists it from both sides)
+                side = pool.id(("s", k, pos[w], p)) if forbid_form == "side" else None
+                forbid(wcnf, y[k], y[pos[w]], p, q, side=side)
     return wcnf, y
 
 
 def improve(
     nd: int, nbr, a: list[int], *, deadline: float, size: int = 10, max_size: int = 22, seed: int = 0,
-    max_stall: int = 40, solver: str = "g3",
+    max_stall: int = 40, solver: str = "g3", forbid_form: str = "support",
 ) -> list[int]:
     """Improve the feasible assignment ``a`` (steps) by LNS until ``deadline``; returns the best
     (feasible) assignment found. The neighbourhood grows by 4 flights after ``max_stall``
@@ -98,14 +73,14 @@ def improve(
             free.append(w)
             frontier.extend(x for x in adj[w] if x not in seen)
         cur = sum(a[u] for u in free)
-        wcnf, y = _sub_wcnf(nd, free, nbr, a)
+        wcnf, y = _sub_wcnf(nd, free, nbr, a, forbid_form)
         with RC2(wcnf, solver=solver, exhaust=True, minz=False) as rc2:
             model = rc2.compute()
         if model is None:  # cannot happen: the current values are feasible
             stall += 1
             continue
         true = {lit for lit in model if lit > 0}
-        vals = [sum(1 for v in range(1, nd + 1) if y[k][v] in true) for k in range(len(free))]
+        vals = [value(true, yk) for yk in y]
         if sum(vals) < cur:
             for u, v in zip(free, vals):
                 a[u] = v

@@ -10,13 +10,22 @@ assignments). The remaining constraint graph splits into connected components; t
 constraint, so D* is the sum of their optima, the problem is infeasible iff one of them is, and a
 flight left without constraints takes a_i = 0.
 
-Two independent encodings (each checks the other in the tests):
+Three encodings (each checks the others in the tests); the first two share the ladder of each a_i
+(:mod:`atmexp.exact.ladder`):
 
-- ``order`` (ladder): Boolean y_{i,v} ⇔ a_i ≥ v for v = 1..N_d, with y_{i,v+1} → y_{i,v}.
-  D/Δ_d = Σ_{i,v} y_{i,v}, so each y_{i,v} carries a unit soft clause ¬y_{i,v}. For a forbidden
-  interval [p, q] of a_i − a_j and each value b of a_j, the forbidden values of a_i form the interval
-  [p + b, q + b], excluded by the single clause ¬y_{j,b} ∨ y_{j,b+1} ∨ ¬y_{i,p+b} ∨ y_{i,q+b+1}
-  (constant literals dropped): O(N_d) clauses per conflict.
+- ``order`` (ladder, the default): Boolean y_{i,v} ⇔ a_i ≥ v for v = 1..N_d, with
+  y_{i,v+1} → y_{i,v}. D/Δ_d = Σ_{i,v} y_{i,v}, so each y_{i,v} carries a unit soft clause ¬y_{i,v}.
+  For a forbidden interval [p, q] of a_i − a_j and each value b of a_j, the forbidden values of a_i
+  form the interval [p + b, q + b], excluded by the single clause
+  ¬y_{j,b} ∨ y_{j,b+1} ∨ ¬y_{i,p+b} ∨ y_{i,q+b+1} (constant literals dropped): O(N_d) clauses per
+  conflict.
+- ``order_side``: the same ladder; the interval is a_i − a_j ≤ p − 1 ∨ a_i − a_j ≥ q + 1 with a
+  side literal s: s → (y_{i,v} → y_{j,v−p+1}) and ¬s → (y_{j,v} → y_{i,v+q+1}) for each v,
+  2(N_d + 1) ternary clauses per conflict, which propagate bounds before either value is fixed.
+  Not the default: on the day's hardest d_max = 60 part (150 flights, Δ_d = 1) RC2 alone proves
+  higher bounds early with it (1171–1204 against 1134 after 150–300 s), but inside the full solve
+  below it did not beat ``order`` in three 600 s runs, and it missed the optimum that ``order``
+  proves in 1430 s within 1800 s (run-to-run spread of RC2 here is ±15 from clause order alone).
 - ``direct`` (one-hot): x_{i,l} with exactly-one per flight, a binary clause per forbidden value
   pair, and soft clauses ¬x_{i,l} of weight l.
 
@@ -60,14 +69,18 @@ from pysat.formula import WCNF, IDPool
 from pysat.solvers import Solver
 
 from atmexp.exact.delay_lns import improve
+from atmexp.exact.ladder import forbid, integer, ladder, value
 from atmexp.instances.instance import Instance
 from atmexp.qubo.model import DelayGrid
 from atmexp.standards import DELTA_T_MIN
 
-ENCODINGS = ("order", "direct")
+ENCODINGS = ("order", "order_side", "direct")
 # SAT back-ends that support interruption (CaDiCaL, Kissat and Lingeling do not, so they cannot
 # honour timeout_s) and use RC2's totalizer sums (Minicard and Gluecard use native cardinality).
 SOLVERS = ("g3", "g4", "g42", "m22", "mgh", "mep", "mcb", "mcm", "mpl", "mg3")
+# Glucose 3. Glucose 4.1 gave higher bounds on the day's hardest part in single runs of RC2 alone,
+# but worse ones after the probe interrupt and resume of the full solve; one noisy sample each.
+DEFAULT_SOLVER = "g3"
 FEASIBILITY_CONFLICTS = 20_000  # CaDiCaL conflicts per slice of the feasibility check
 RC2_PROBE_S = 5.0  # RC2 alone first; a part still open after this gets an LNS upper bound
 LNS_MAX_S, LNS_SHARE = 60.0, 0.1  # LNS time: at most this, and this share of the time left
@@ -173,38 +186,25 @@ def reduce_instance(
 # --- encodings -----------------------------------------------------------------------------------
 
 
-def _order_wcnf(part: _Part) -> tuple[WCNF, list[list[int]]]:
-    nd = part.nd
+_FORBID = {"order": "support", "order_side": "side"}  # the ladder encodings' conflict clauses
+
+
+def _order_wcnf(part: _Part, forbid_form: str = "support") -> tuple[WCNF, list[list[int]]]:
     pool = IDPool()
-    y = [[0] + [pool.id(("y", u, v)) for v in range(1, nd + 1)] for u in range(len(part.flights))]
+    y = [ladder(pool, ("y", u), part.nd) for u in range(len(part.flights))]
     wcnf = WCNF()
-
-    def geq(u: int, v: int) -> int | None:
-        """Literal for a_u ≥ v, or None for the constants (v ≤ 0 true, v > N_d false)."""
-        return y[u][v] if 1 <= v <= nd else None
-
-    for u in range(len(part.flights)):
-        for v in range(1, nd):
-            wcnf.append([-y[u][v + 1], y[u][v]])
-        for v in range(1, nd + 1):
-            wcnf.append([-y[u][v]], weight=1)
+    for yu in y:
+        integer(wcnf, yu)
     for u, w, ivs in part.pairs:
         for p, q in ivs:
-            for b in range(nd + 1):
-                lo, hi = max(p + b, 0), min(q + b, nd)
-                if lo > hi:
-                    continue
-                clause = []
-                for lit, negate in ((geq(w, b), True), (geq(w, b + 1), False), (geq(u, lo), True), (geq(u, hi + 1), False)):
-                    if lit is not None:
-                        clause.append(-lit if negate else lit)
-                wcnf.append(clause)
+            side = pool.id(("s", u, w, p)) if forbid_form == "side" else None
+            forbid(wcnf, y[u], y[w], p, q, side=side)
     return wcnf, y
 
 
 def _order_decode(model: list[int], part: _Part, y: list[list[int]]) -> list[int]:
     true = {lit for lit in model if lit > 0}
-    return [sum(1 for v in range(1, part.nd + 1) if y[u][v] in true) for u in range(len(part.flights))]
+    return [value(true, yu) for yu in y]
 
 
 def _direct_wcnf(part: _Part) -> tuple[WCNF, list[list[int]]]:
@@ -413,14 +413,14 @@ def _solve_part(
     heuristic: bool, start: list[int] | None = None,
 ) -> _PartResult:
     nbr = part.neighbours()
-    wcnf, var = (_order_wcnf if encoding == "order" else _direct_wcnf)(part)
+    wcnf, var = _direct_wcnf(part) if encoding == "direct" else _order_wcnf(part, _FORBID[encoding])
     n_clauses = len(wcnf.hard) + len(wcnf.soft)
     best = None
     if heuristic:
         if start is None:
             start = _greedy(part, nbr)
         if start is None:
-            ow, oy = (wcnf, var) if encoding == "order" else _order_wcnf(part)
+            ow, oy = (wcnf, var) if encoding != "direct" else _order_wcnf(part)
             start = _sat_feasible(part, ow, oy, solver, deadline)
             if start is False:
                 return _PartResult("infeasible", None, math.inf, math.inf, None, n_clauses)
@@ -437,14 +437,15 @@ def _solve_part(
             # lower bound and cores are kept) with the better stopping bound.
             now = time.perf_counter()
             budget = LNS_MAX_S if deadline is None else min(LNS_MAX_S, LNS_SHARE * (deadline - now))
-            best = improve(part.nd, nbr, best, deadline=now + budget)
+            best = improve(part.nd, nbr, best, deadline=now + budget, solver=solver,
+                           forbid_form=_FORBID.get(encoding, "support"))
             upper = float(sum(best))
             rc2.stop_at = int(upper)
             if deadline is None or time.perf_counter() < deadline:
                 model = _run_rc2(rc2, deadline)
         res, cost = rc2.result, rc2.cost
     if res is True:
-        values = (_order_decode if encoding == "order" else _direct_decode)(model, part, var)
+        values = (_direct_decode if encoding == "direct" else _order_decode)(model, part, var)
         return _PartResult("optimal", values, float(sum(values)), float(sum(values)), values, n_clauses)
     if res == "bound":
         return _PartResult("optimal", best, upper, upper, best, n_clauses)
@@ -460,7 +461,7 @@ def solve_delays(
     encoding: str = "order",
     timeout_s: float | None = None,
     delta_t: int = DELTA_T_MIN,
-    solver: str = "g3",
+    solver: str = DEFAULT_SOLVER,
     exhaust: bool = True,
     minz: bool = True,
     heuristic: bool = True,
