@@ -62,6 +62,12 @@ def machine_facts() -> str:
             f"python-sat {pysat.__version__}, one core per solve")
 
 
+def disagree(a, b) -> bool:
+    """Both solves decided the component, but differently (status or optimum)."""
+    decided = a.status != "timeout" and b.status != "timeout"
+    return decided and (a.status != b.status or a.total_delay != b.total_delay)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--day", default=str(ROOT / "data" / "synthetic_nat_day.trajdata.gz"))
@@ -123,17 +129,13 @@ def main(argv: list[str] | None = None) -> int:
                     other = "direct" if args.encoding == "order" else "order"
                     alt = solve_delays(c.instance, grid=grid, encoding=other, timeout_s=args.timeout)
                     row["cross_check"] = alt.status
-                    if alt.status != "timeout" and sol.status != "timeout" and (
-                            alt.status != sol.status or alt.total_delay != sol.total_delay):
-                        mismatches += 1
+                    mismatches += disagree(sol, alt)
                 if args.baseline:
                     alt = solve_delays(c.instance, grid=grid, encoding=base_enc, timeout_s=args.timeout,
                                        solver=base_solver, exhaust=not args.no_exhaust, minz=not args.no_minz)
                     row.update(baseline_status=alt.status, baseline_lower_bound=alt.lower_bound,
                                baseline_time_s=alt.time_s)
-                    if alt.status != "timeout" and sol.status != "timeout" and (
-                            alt.status != sol.status or alt.total_delay != sol.total_delay):
-                        mismatches += 1
+                    mismatches += disagree(sol, alt)
                 rows.append(row)
                 last = row
             line = (f"  Δd={step:>2}: {len(comps)} solved, {counts['optimal']} optimal, {counts['infeasible']} infeasible,"

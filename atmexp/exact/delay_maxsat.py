@@ -23,9 +23,10 @@ Three encodings (each checks the others in the tests); the first two share the l
   side literal s: s → (y_{i,v} → y_{j,v−p+1}) and ¬s → (y_{j,v} → y_{i,v+q+1}) for each v,
   2(N_d + 1) ternary clauses per conflict, which propagate bounds before either value is fixed.
   Not the default: on the day's hardest d_max = 60 part (150 flights, Δ_d = 1) RC2 alone proves
-  higher bounds early with it (1171–1204 against 1134 after 150–300 s), but inside the full solve
-  below it did not beat ``order`` in three 600 s runs, and it missed the optimum that ``order``
-  proves in 1430 s within 1800 s (run-to-run spread of RC2 here is ±15 from clause order alone).
+  higher bounds with it after 150 s (1171 with Glucose 3, 1192 with Glucose 4, against 1134), but
+  the full solve below (probe, LNS, resume) with Glucose 4 reached 1180 and 1193 in 600 s where
+  ``order`` reached 1189, 1201 and 1212, and it stood at 1184 after 1800 s where ``order`` proves
+  the optimum 1224 in 1430 s. Single runs: RC2's bound here moves by ±15 with the clause order.
 - ``direct`` (one-hot): x_{i,l} with exactly-one per flight, a binary clause per forbidden value
   pair, and soft clauses ¬x_{i,l} of weight l.
 
