@@ -187,7 +187,8 @@ def reduce_instance(
 # --- encodings -----------------------------------------------------------------------------------
 
 
-_FORBID = {"order": "support", "order_side": "side"}  # the ladder encodings' conflict clauses
+# The conflict clauses of each encoding's ladder (direct has none; its LNS uses the default's).
+_FORBID = {"order": "support", "order_side": "side", "direct": "support"}
 
 
 def _order_wcnf(part: _Part, forbid_form: str = "support") -> tuple[WCNF, list[list[int]]]:
@@ -414,7 +415,8 @@ def _solve_part(
     heuristic: bool, start: list[int] | None = None,
 ) -> _PartResult:
     nbr = part.neighbours()
-    wcnf, var = _direct_wcnf(part) if encoding == "direct" else _order_wcnf(part, _FORBID[encoding])
+    forbid_form = _FORBID[encoding]
+    wcnf, var = _direct_wcnf(part) if encoding == "direct" else _order_wcnf(part, forbid_form)
     n_clauses = len(wcnf.hard) + len(wcnf.soft)
     best = None
     if heuristic:
@@ -438,8 +440,7 @@ def _solve_part(
             # lower bound and cores are kept) with the better stopping bound.
             now = time.perf_counter()
             budget = LNS_MAX_S if deadline is None else min(LNS_MAX_S, LNS_SHARE * (deadline - now))
-            best = improve(part.nd, nbr, best, deadline=now + budget, solver=solver,
-                           forbid_form=_FORBID.get(encoding, "support"))
+            best = improve(part.nd, nbr, best, deadline=now + budget, solver=solver, forbid_form=forbid_form)
             upper = float(sum(best))
             rc2.stop_at = int(upper)
             if deadline is None or time.perf_counter() < deadline:
