@@ -39,7 +39,7 @@ def _solve(args):
     sol = solve_delays(instance, grid=DelayGrid(delay_step=step, max_delay=d_max), timeout_s=timeout_s)
     return {"instance": instance.name, "flights": instance.num_flights, "conflicts": instance.num_conflicts,
             "delay_step": step, "d_max": d_max, "status": sol.status, "total_delay": sol.total_delay,
-            "lower_bound": sol.lower_bound, "time_s": sol.time_s}
+            "lower_bound": sol.lower_bound, "upper_bound": sol.upper_bound, "time_s": sol.time_s}
 
 
 def _continuous(args):

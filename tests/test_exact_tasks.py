@@ -1,0 +1,157 @@
+"""task=discretization and task=validity_map end to end on a small trajectory day, checked against
+enumeration of the same components (independent of the MaxSAT models)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from test_conflicts import random_day
+from test_continuous import brute_force as brute_force_horizon
+from test_validity import BruteForce
+
+from atmexp.conflicts.cluster import cluster_conflicts
+from atmexp.conflicts.detect import detect_raw_conflicts
+from atmexp.data.trajdata import read_trajdata, write_trajdata
+from atmexp.instances.graph import components
+from atmexp.qubo import DelayGrid
+
+DAY_SEED = 11
+
+
+@pytest.fixture(scope="module")
+def day(tmp_path_factory):
+    path = tmp_path_factory.mktemp("day") / "day.trajdata.gz"
+    write_trajdata(random_day(DAY_SEED, d_max=18), path)
+    traj, _ = read_trajdata(path)  # the file as the task reads it
+    comps = {}
+    for d_max in (18, 60):
+        conflicts = cluster_conflicts(detect_raw_conflicts(traj, max_delay=d_max), rule="study")
+        comps[d_max] = [c.instance for c in components(conflicts, num_flights=traj.num_flights, name_prefix="trajdata_") if not c.trivial]
+    return path, comps
+
+
+def grid_optimum(inst, values) -> int | None:
+    """min Σ d over d_i ∈ ``values`` by branch and bound on the partial sum; None if infeasible."""
+    nbr = {f: [] for f in inst.flights}
+    for (i, j), (lo, hi) in zip(inst.conflicts, inst.forbidden_differences()):
+        nbr[j].append((i, lo, hi))
+    order = sorted(inst.flights)
+    best = [math.inf]
+
+    def dfs(k: int, d: dict, total: int) -> None:
+        if k == len(order):
+            best[0] = min(best[0], total)
+            return
+        f = order[k]
+        for v in values:
+            if total + v >= best[0]:
+                break
+            if all(not (lo <= d[i] - v <= hi) for i, lo, hi in nbr[f]):
+                d[f] = v
+                dfs(k + 1, d, total + v)
+                del d[f]
+
+    dfs(0, {}, 0)
+    return None if best[0] == math.inf else best[0]
+
+
+def named(client, run_id: str, instances):
+    """The instance a run logged (instance.json), looked up among ``instances`` by its flights."""
+    logged = json.load(open(client.download_artifacts(run_id, "instance.json")))
+    (inst,) = [i for i in instances if list(i.flights) == logged["flights"]]
+    assert [list(c) for c in inst.conflicts] == logged["conflicts"]
+    return inst
+
+
+def table(client, run_id: str, name: str) -> list[dict]:
+    path = client.download_artifacts(run_id, name)
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_discretization_task_equals_enumeration(cli, day):
+    path, comps = day
+    i18 = comps[18]
+    big = max(i18, key=lambda i: (i.num_flights, i.num_conflicts))
+    res = cli("task=discretization", "dataset=trajdata", f"dataset.path={path}", "instance=component",
+              "instance.max_delay=18", f"instance.num_flights={big.num_flights}",
+              f"instance.num_conflicts={big.num_conflicts}", "task.delay_steps=[3,6]", "task.max_delays=[6,12]",
+              "task.i60_delay_steps=[30,60]", "task.workers=1", "task.timeout_s=120")
+    assert res.returncode == 0, res.stderr
+    (run,) = cli.runs()
+    assert run.info.status == "FINISHED"
+    client, rid, m = cli.client(), run.info.run_id, run.data.metrics
+
+    target = named(client, rid, i18)
+    assert (target.num_flights, target.num_conflicts) == (big.num_flights, big.num_conflicts)
+    assert m["num_flights"] == target.num_flights and m["num_conflicts"] == target.num_conflicts
+    grid = table(client, rid, "discretization_grid.csv")
+    assert {(int(r["delay_step"]), int(r["d_max"])) for r in grid} == {(3, 6), (6, 6), (3, 12), (6, 12)}
+    for r in grid:
+        expected = grid_optimum(target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values)
+        if expected is None:
+            assert r["status"] == "infeasible"
+        else:
+            assert r["status"] == "optimal" and int(r["total_delay"]) == expected, r
+
+    d0 = table(client, rid, "d0max.csv")
+    assert sorted((int(r["flights"]), int(r["conflicts"])) for r in d0) == sorted(
+        (i.num_flights, i.num_conflicts) for i in i18)
+    for r in d0:
+        inst = next(i for i in i18 if i.name == r["instance"])
+        h, tdc = int(r["d0_max"]), int(r["tdc_min"])
+        assert r["status"] == "optimal"
+        # d0_max is the smallest horizon reaching tdc_min, and a larger one does no better
+        assert brute_force_horizon(inst, h) == tdc == brute_force_horizon(inst, h + 30)
+        if h > 0:
+            below = brute_force_horizon(inst, h - 1)
+            assert below is None or below > tdc
+
+    i60 = table(client, rid, "i60.csv")
+    assert len(i60) == 2 * len(comps[60]) and m["i60_solves"] == len(i60)
+    assert m["i60_timeouts"] == 0
+    for r in i60:
+        inst = next(i for i in comps[60] if i.name == r["instance"])
+        expected = grid_optimum(inst, DelayGrid(delay_step=int(r["delay_step"]), max_delay=60).values)
+        if expected is None:
+            assert r["status"] == "infeasible"
+        else:
+            assert r["status"] == "optimal" and int(r["total_delay"]) == expected, r
+            assert float(r["lower_bound"]) == float(r["upper_bound"]) == expected
+    assert m["i60_proven_optimal"] == sum(r["status"] == "optimal" for r in i60)
+
+    figures = {a.path for a in client.list_artifacts(rid, "figures")}
+    assert {"figures/fig08_delay_vs_step.png", "figures/fig08_d0max.png", "figures/fig09_delay_vs_step.png",
+            "figures/fig10_delay_vs_flights.png"} <= figures
+
+
+def test_validity_map_task_equals_brute_force(cli, day):
+    path, comps = day
+    lambdas = [0.25, 0.5, 1.0, 2.0]
+    res = cli("task=validity_map", "dataset=trajdata", f"dataset.path={path}", "instance=component",
+              "instance.max_delay=18", "instance.num_flights=2", "instance.num_conflicts=1",
+              "discretization.delay_step=6", "task.delay_steps=[6,9]",
+              "task.workers=1", f"penalty.map_lambdas=[{','.join(map(str, lambdas))}]", "penalty.map_refine_steps=2")
+    assert res.returncode == 0, res.stderr
+    (run,) = cli.runs()
+    assert run.info.status == "FINISHED"
+    client, rid = cli.client(), run.info.run_id
+    inst = named(client, rid, comps[18])
+    assert inst.num_flights == 2
+    for step in (6, 9):
+        vm = json.load(open(client.download_artifacts(rid, f"validity_map_dd{step}.json")))
+        assert vm["lambdas_encoding"] == vm["lambdas_conflict"] == lambdas
+        bf = BruteForce(inst, DelayGrid(delay_step=step, max_delay=18))
+        assert vm["valid"] == [[bf.valid(le, lc) for lc in lambdas] for le in lambdas]
+        assert vm["boundary"]
+        for bp in vm["boundary"]:  # refined points: invalid on one side, valid on the other
+            for side, ok in (("invalid", False), ("valid", True)):
+                args = (bp[side], bp["fixed"]) if bp["axis"] == "encoding" else (bp["fixed"], bp[side])
+                assert bf.valid(*args) == ok, bp
+    figures = {a.path for a in client.list_artifacts(rid, "figures")}
+    assert {"figures/validity_map_dd6.png", "figures/validity_map_dd9.png"} <= figures
+    assert run.data.tags["thresholds_on_step_multiples"] in ("true", "false")
