@@ -22,7 +22,13 @@ def staircase_bound(inst: Instance) -> int:
 
 
 def brute_force(inst: Instance, horizon: int, cap: int | None = None) -> int | None:
-    """min Σ d over d_i ∈ [0, horizon] (branch and bound on the partial sum); None if infeasible."""
+    """min Σ d over d_i ∈ [0, horizon]; None if infeasible (or above ``cap``)."""
+    return grid_brute_force(inst, range(horizon + 1), cap)
+
+
+def grid_brute_force(inst: Instance, values, cap: int | None = None) -> int | None:
+    """min Σ d over d_i ∈ ``values`` (ascending), branch and bound on the partial sum; None if
+    infeasible (or above ``cap``)."""
     nbr = {f: [] for f in inst.flights}
     for (i, j), (lo, hi) in zip(inst.conflicts, inst.forbidden_differences()):
         nbr[j].append((i, lo, hi))  # i < j is placed first: d_i − d_j ∉ [lo, hi]
@@ -36,7 +42,7 @@ def brute_force(inst: Instance, horizon: int, cap: int | None = None) -> int | N
             best[0] = total
             return
         f = order[k]
-        for v in range(horizon + 1):
+        for v in values:
             if best[0] is not None and total + v >= best[0]:
                 break
             if all(not (lo <= d[i] - v <= hi) for i, lo, hi in nbr[f]):

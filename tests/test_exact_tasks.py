@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 
 import pytest
 
 from test_conflicts import random_day
-from test_continuous import brute_force as brute_force_horizon
+from test_continuous import brute_force as brute_force_horizon, grid_brute_force
 from test_validity import BruteForce
 
 from atmexp.conflicts.cluster import cluster_conflicts
@@ -32,31 +31,6 @@ def day(tmp_path_factory):
         conflicts = cluster_conflicts(detect_raw_conflicts(traj, max_delay=d_max), rule="study")
         comps[d_max] = [c.instance for c in components(conflicts, num_flights=traj.num_flights, name_prefix="trajdata_") if not c.trivial]
     return path, comps
-
-
-def grid_optimum(inst, values) -> int | None:
-    """min Σ d over d_i ∈ ``values`` by branch and bound on the partial sum; None if infeasible."""
-    nbr = {f: [] for f in inst.flights}
-    for (i, j), (lo, hi) in zip(inst.conflicts, inst.forbidden_differences()):
-        nbr[j].append((i, lo, hi))
-    order = sorted(inst.flights)
-    best = [math.inf]
-
-    def dfs(k: int, d: dict, total: int) -> None:
-        if k == len(order):
-            best[0] = min(best[0], total)
-            return
-        f = order[k]
-        for v in values:
-            if total + v >= best[0]:
-                break
-            if all(not (lo <= d[i] - v <= hi) for i, lo, hi in nbr[f]):
-                d[f] = v
-                dfs(k + 1, d, total + v)
-                del d[f]
-
-    dfs(0, {}, 0)
-    return None if best[0] == math.inf else best[0]
 
 
 def named(client, run_id: str, instances):
@@ -92,7 +66,7 @@ def test_discretization_task_equals_enumeration(cli, day):
     grid = table(client, rid, "discretization_grid.csv")
     assert {(int(r["delay_step"]), int(r["d_max"])) for r in grid} == {(3, 6), (6, 6), (3, 12), (6, 12)}
     for r in grid:
-        expected = grid_optimum(target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values)
+        expected = grid_brute_force(target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values)
         if expected is None:
             assert r["status"] == "infeasible"
         else:
@@ -116,7 +90,7 @@ def test_discretization_task_equals_enumeration(cli, day):
     assert m["i60_timeouts"] == 0
     for r in i60:
         inst = next(i for i in comps[60] if i.name == r["instance"])
-        expected = grid_optimum(inst, DelayGrid(delay_step=int(r["delay_step"]), max_delay=60).values)
+        expected = grid_brute_force(inst, DelayGrid(delay_step=int(r["delay_step"]), max_delay=60).values)
         if expected is None:
             assert r["status"] == "infeasible"
         else:
