@@ -33,17 +33,20 @@ def day(tmp_path_factory):
     return path, comps
 
 
-def named(client, run_id: str, instances):
+def artifact(cli, run_id: str, name: str) -> str:
+    return cli.client().download_artifacts(run_id, name, str(cli.tmp / "dl"))
+
+
+def named(cli, run_id: str, instances):
     """The instance a run logged (instance.json), looked up among ``instances`` by its flights."""
-    logged = json.load(open(client.download_artifacts(run_id, "instance.json")))
+    logged = json.load(open(artifact(cli, run_id, "instance.json")))
     (inst,) = [i for i in instances if list(i.flights) == logged["flights"]]
     assert [list(c) for c in inst.conflicts] == logged["conflicts"]
     return inst
 
 
-def table(client, run_id: str, name: str) -> list[dict]:
-    path = client.download_artifacts(run_id, name)
-    with open(path, newline="") as fh:
+def table(cli, run_id: str, name: str) -> list[dict]:
+    with open(artifact(cli, run_id, name), newline="") as fh:
         return list(csv.DictReader(fh))
 
 
@@ -60,10 +63,10 @@ def test_discretization_task_equals_enumeration(cli, day):
     assert run.info.status == "FINISHED"
     client, rid, m = cli.client(), run.info.run_id, run.data.metrics
 
-    target = named(client, rid, i18)
+    target = named(cli, rid, i18)
     assert (target.num_flights, target.num_conflicts) == (big.num_flights, big.num_conflicts)
     assert m["num_flights"] == target.num_flights and m["num_conflicts"] == target.num_conflicts
-    grid = table(client, rid, "discretization_grid.csv")
+    grid = table(cli, rid, "discretization_grid.csv")
     assert {(int(r["delay_step"]), int(r["d_max"])) for r in grid} == {(3, 6), (6, 6), (3, 12), (6, 12)}
     for r in grid:
         expected = grid_brute_force(target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values)
@@ -72,7 +75,7 @@ def test_discretization_task_equals_enumeration(cli, day):
         else:
             assert r["status"] == "optimal" and int(r["total_delay"]) == expected, r
 
-    d0 = table(client, rid, "d0max.csv")
+    d0 = table(cli, rid, "d0max.csv")
     assert sorted((int(r["flights"]), int(r["conflicts"])) for r in d0) == sorted(
         (i.num_flights, i.num_conflicts) for i in i18)
     for r in d0:
@@ -85,7 +88,7 @@ def test_discretization_task_equals_enumeration(cli, day):
             below = brute_force_horizon(inst, h - 1)
             assert below is None or below > tdc
 
-    i60 = table(client, rid, "i60.csv")
+    i60 = table(cli, rid, "i60.csv")
     assert len(i60) == 2 * len(comps[60]) and m["i60_solves"] == len(i60)
     assert m["i60_timeouts"] == 0
     for r in i60:
@@ -114,10 +117,10 @@ def test_validity_map_task_equals_brute_force(cli, day):
     (run,) = cli.runs()
     assert run.info.status == "FINISHED"
     client, rid = cli.client(), run.info.run_id
-    inst = named(client, rid, comps[18])
+    inst = named(cli, rid, comps[18])
     assert inst.num_flights == 2
     for step in (6, 9):
-        vm = json.load(open(client.download_artifacts(rid, f"validity_map_dd{step}.json")))
+        vm = json.load(open(artifact(cli, rid, f"validity_map_dd{step}.json")))
         assert vm["lambdas_encoding"] == vm["lambdas_conflict"] == lambdas
         bf = BruteForce(inst, DelayGrid(delay_step=step, max_delay=18))
         assert vm["valid"] == [[bf.valid(le, lc) for lc in lambdas] for le in lambdas]
