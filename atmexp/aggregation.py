@@ -64,6 +64,8 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
                 rec.log_text(to_csv(out.comparison), "comparison_with_study.csv")
             if out.metrics:
                 rec.log_metrics(out.metrics)
+            for name, table in out.tables.items():
+                rec.log_text(to_csv(table), f"{name}.csv")
     rec.set_tags({"aggregate_group_by": ",".join(by) or "(none)", "aggregate_figure": figure or "(none)"})
     return {"jobs": len(rows), "finished": len(finished)}
 

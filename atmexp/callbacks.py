@@ -16,7 +16,7 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
-from atmexp.config import NON_RESULT_KEYS
+from atmexp.fingerprint import NON_RESULT_KEYS
 from atmexp.fingerprint import fingerprint
 from atmexp.tracking.sweep import close_parent, latest_children, open_parent, read_parent_ref, write_parent_ref
 

@@ -1,7 +1,8 @@
 """The ``atmexp`` command: a Hydra app that runs one configured task (``-m`` sweeps).
 
 A job validates its config before any work, opens its MLflow run (a child of the sweep's parent
-run under ``-m``), dispatches on ``task.name`` and ends the run FINISHED or FAILED. User errors
+run under ``-m``), runs the task ``task.name`` names (:data:`atmexp.tasks.TASKS`) and ends the
+run FINISHED or FAILED. User errors
 (:class:`~atmexp.errors.UserError`) print one line and exit with code 2 in a single run; in a
 sweep they, like any other failure, end that job's run as FAILED and the other jobs go on.
 """
@@ -11,28 +12,20 @@ from __future__ import annotations
 import logging
 import sys
 from pathlib import Path
-from typing import Callable
-
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from atmexp.config import config_dir, job_fingerprint, project_root, register_configs, register_resolvers, validate
+from atmexp.config import register_configs, register_resolvers, validate
 from atmexp.errors import UserError
+from atmexp.fingerprint import job_fingerprint
+from atmexp.paths import config_dir, project_root
 
 log = logging.getLogger("atmexp")
 
 register_configs()
 register_resolvers()
-
-
-def _tasks() -> dict[str, Callable]:
-    from atmexp.tasks import dataset_stats, discretization, embed, generate_day, pipeline, report, validity_map
-
-    return {"pipeline": pipeline.run, "embed": embed.run, "validity_map": validity_map.run,
-            "discretization": discretization.run, "dataset_stats": dataset_stats.run, "generate_day": generate_day.run,
-            "report": report.run}
 
 
 def _job_context() -> tuple[bool, Path | None, Path | None]:
@@ -67,8 +60,10 @@ def run_job(cfg: DictConfig) -> dict | None:
         rec.fail(error)
         return None
     try:
+        from atmexp.tasks import TASKS
+
         settings = OmegaConf.to_object(cfg)
-        result = _tasks()[cfg.task.name](settings, rec)
+        result = TASKS.get(cfg.task.name)(settings, rec)
     except KeyboardInterrupt as exc:
         rec.fail(exc, status="KILLED")
         raise
@@ -102,11 +97,12 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
 
     trk = cfg.get("tracking") or {}
     uri = None if OmegaConf.is_missing(trk, "uri") else trk.get("uri")
-    solver = OmegaConf.select(cfg, "solver.name", default=None)
     hc = HydraConfig.get() if HydraConfig.initialized() else None
-    tags = {"task": str(OmegaConf.select(cfg, "task.name", default="?")), FINGERPRINT_TAG: fingerprint}
-    if tags["task"] == "pipeline":
-        tags["device_kind"] = device_kind_of(solver)
+    task = str(OmegaConf.select(cfg, "task.name", default="?"))
+    tags = {"task": task, FINGERPRINT_TAG: fingerprint,
+            "encoding": str(OmegaConf.select(cfg, "encoding.name", default="?"))}
+    if _samples(task):
+        tags["device_kind"] = device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
     if hc is not None:
         tags["hydra_overrides"] = " ".join(hc.overrides.task) or "(none)"
         if hc.mode == RunMode.MULTIRUN:
@@ -125,10 +121,17 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
     )
 
 
-def device_kind_of(solver: str | None) -> str:
-    from atmexp.solvers.dispatch import SOLVER_DEVICE
+def _samples(task: str) -> bool:
+    from atmexp.tasks import TASKS
 
-    return SOLVER_DEVICE.get(solver or "", "unknown")
+    return task in TASKS and bool(TASKS.meta(task).get("samples"))
+
+
+def device_kind_of(solver: str | None) -> str:
+    """classical | simulated | qpu for a registered solver, else unknown."""
+    from atmexp.solvers.base import SOLVERS
+
+    return SOLVERS.get(solver).device_kind if solver in SOLVERS else "unknown"
 
 
 def _exit_user_error(exc: UserError) -> None:

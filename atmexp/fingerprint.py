@@ -23,3 +23,12 @@ def canonical_json(obj: Any) -> str:
 def fingerprint(obj: Any) -> str:
     """sha256 hex digest of :func:`canonical_json` of ``obj``."""
     return hashlib.sha256(canonical_json(obj).encode("ascii")).hexdigest()
+
+
+# Keys of a job's config that say where and how it is recorded, not what it computes.
+NON_RESULT_KEYS: tuple[str, ...] = ("tracking", "force", "aggregate", "hydra")
+
+
+def job_fingerprint(config: dict) -> str:
+    """sha256 of a job's resolved config minus the keys in :data:`NON_RESULT_KEYS`."""
+    return fingerprint({k: v for k, v in config.items() if k not in NON_RESULT_KEYS})

@@ -51,7 +51,7 @@ from atmexp.embedding.chains import embedded_ising  # noqa: E402
 from atmexp.embedding.minor import source_graph  # noqa: E402
 from atmexp.instances.generator import random_instance  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo  # noqa: E402
-from atmexp.solvers.embedded import chain_break_method  # noqa: E402
+from atmexp.embedding.chain_breaks import chain_break_method  # noqa: E402
 from atmexp.solvers.emulator import QpuEmulatorSampler  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"

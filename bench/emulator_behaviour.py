@@ -61,7 +61,7 @@ from atmexp.instances.generator import random_instance  # noqa: E402
 from atmexp.instances.instance import Instance  # noqa: E402
 from atmexp.metrics.success import is_optimal  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo, c_max  # noqa: E402
-from atmexp.solvers.embedded import chain_break_method  # noqa: E402
+from atmexp.embedding.chain_breaks import chain_break_method  # noqa: E402
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"

@@ -5,11 +5,13 @@ defaults:
   - dataset: synthetic_nat
   - instance: component
   - discretization: default
+  - encoding: one_hot
   - penalty: unit
   - embedding: minorminer
   - solver: qpu_emulator
   - metrics: default
   - tracking: local
+  - override hydra/help: atmexp
   - _self_
 
 # Stage results (conflicts, instances, embeddings, exact optima) cached by fingerprint; null disables.

@@ -12,7 +12,8 @@ from atmexp.config import config_dir, validate
 from atmexp.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[1]
-GROUPS = ["task", "dataset", "instance", "discretization", "penalty", "embedding", "solver", "metrics", "tracking"]
+GROUPS = ["task", "dataset", "instance", "discretization", "encoding", "penalty", "embedding", "solver", "metrics",
+          "tracking"]
 
 
 def options():
@@ -24,7 +25,7 @@ def options():
 NEEDS = {
     ("instance", "file"): lambda tmp: [f"instance.path={_instance_json(tmp)}"],
     ("embedding", "fixed"): lambda tmp: [f"embedding.path={tmp / 'embedding.json'}"],
-    ("solver", "replay"): lambda tmp: ["solver.run_id=0123456789abcdef"],
+    ("task", "replay"): lambda tmp: ["task.run_id=0123456789abcdef"],
     ("dataset", "trajdata"): lambda tmp: [f"dataset.path={ROOT / 'data' / 'synthetic_nat_day.trajdata.gz'}"],
 }
 
@@ -76,13 +77,21 @@ def test_wrong_type_fails_at_composition(compose_cfg):
     [
         (["discretization.delay_step=5", "discretization.max_delay=18"], "delay_step", "1, 2, 3, 6, 9, 18"),
         (["solver.num_reads=0"], "solver.num_reads", ">= 1"),
-        (["solver.name=qbsolv"], "solver.name", "sa, tabu, steepest_descent, embedded_sa, qpu_emulator, dwave_qpu, replay"),
+        (["solver.name=qbsolv"], "solver.name", "dwave_qpu, embedded_sa, qpu_emulator, sa, steepest_descent, tabu"),
+        (["encoding.name=unary"], "encoding.name", "binary, domain_wall, one_hot"),
+        (["task.name=sweep"], "task.name", "dataset_stats, discretization, embed, generate_day, pipeline, replay, report"),
+        (["solver.noise_refresh=often"], "solver.noise_refresh", "programming, read, call"),
+        (["solver.beta_range=[8.0,0.1]"], "solver.beta_range", "0 < start <= end"),
+        (["penalty.strategy=smallest"], "penalty.strategy", "certified, from_map, unit"),
+        (["embedding.strategy=exact"], "embedding.strategy", "clique, fixed, minorminer"),
+        (["solver=sa", "solver.name=tabu"], "solver.name", "solver=tabu"),
+        (["task=pipeline", "task.compare_targets=[chimera_c99]"], "task.compare_targets", "zephyr_z15"),
         (["solver=qpu_emulator", "solver.num_gauges=3"], "solver.num_gauges", "divide"),
         (["embedding=fixed"], "embedding.path", "embedding.path="),
         (["embedding.chain_strength=-1"], "embedding.chain_strength", "J_F = -chain_strength"),
-        (["solver=replay"], "solver.run_id", "solver.run_id="),
+        (["task=replay"], "task.run_id", "task.run_id="),
         (["embedding.target=chimera_c99"], "embedding.target", "chimera_c12, chimera_c16, pegasus_p16, zephyr_z15, solver_properties"),
-        (["embedding.chain_break=vote"], "embedding.chain_break", "minimize_energy, majority_vote, discard"),
+        (["embedding.chain_break=vote"], "embedding.chain_break", "discard, majority_vote, minimize_energy"),
         (["embedding.chain_strength_mode=scaled"], "embedding.chain_strength_mode", "absolute, relative, uniform_torque_compensation"),
         (["penalty.delay_scale=hours"], "penalty.delay_scale", "normalized, minutes"),
         (["instance=file"], "instance.path", "instance.path="),
@@ -105,3 +114,52 @@ def test_cli_validation_error_exit_code_2_one_line(cli):
     assert len(lines) == 1 and "delay_step" in lines[0]
     assert "Traceback" not in res.stderr + res.stdout
     assert cli.runs() == []  # nothing recorded for a config that never ran
+
+
+def test_registries_and_yaml_options_agree():
+    """Each option of a group is one registered module and one YAML file that selects it by name
+    and extends its own schema: nothing else lists the names."""
+    from atmexp.config import GROUPS as SPECS
+
+    for group in SPECS:
+        files = sorted(p.stem for p in (Path(config_dir()) / group.name).glob("*.yaml"))
+        if group.options is None:
+            assert files, group.name
+            continue
+        assert files == sorted(group.options.names()), group.name
+        for name in files:
+            text = (Path(config_dir()) / group.name / f"{name}.yaml").read_text()
+            assert f"  - /{group.schema_name(name)}\n" in text, (group.name, name)
+            assert f"\n{group.selector}: {name}\n" in text, (group.name, name)
+
+
+def test_schemas_are_not_options_in_help_or_errors(cli):
+    res = cli("--help")
+    assert res.returncode == 0
+    assert res.stdout.startswith("atmexp: an experiment engine")
+    assert "powered by Hydra" not in res.stdout
+    listing = res.stdout.split("== Config groups")[1].split("== Config (")[0]
+    assert "schema" not in listing
+    groups = dict(line.split(": ", 1) for line in listing.splitlines()[1:] if ": " in line)
+    assert groups["solver"] == "dwave_qpu, embedded_sa, qpu_emulator, sa, steepest_descent, tabu"
+    assert groups["encoding"] == "binary, domain_wall, one_hot"
+    assert "replay" in groups["task"] and "encodings_compare" in groups["experiment"]
+    bad = cli("solver=qbsolv")
+    assert bad.returncode != 0
+    offered = bad.stderr.split("Available options in 'solver':")[1].split("Config search path")[0].split()
+    assert offered == ["dwave_qpu", "embedded_sa", "qpu_emulator", "sa", "steepest_descent", "tabu"]
+
+
+def test_emulator_settings_have_one_source(compose_cfg):
+    """The solver=qpu_emulator config is made of EmulatorSettings' fields, with their defaults."""
+    import dataclasses
+
+    from atmexp.solvers.emulator import EmulatorSettings
+
+    cfg = compose_cfg(["solver=qpu_emulator"])
+    for f in dataclasses.fields(EmulatorSettings):
+        value = cfg.solver[f.name]
+        assert (list(value) if isinstance(f.default, tuple) else value) == (
+            list(f.default) if isinstance(f.default, tuple) else f.default), f.name
+    yaml = (Path(config_dir()) / "solver" / "qpu_emulator.yaml").read_text()
+    assert not any(f"\n{f.name}:" in yaml for f in dataclasses.fields(EmulatorSettings))

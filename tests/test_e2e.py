@@ -121,3 +121,58 @@ def test_failing_job_is_failed_while_siblings_finish(cli, tmp_path):
     assert status == {str(good): "FINISHED", str(bad): "FAILED"}
     failed = next(k for k in kids if k.info.status == "FAILED")
     assert str(bad) in failed.data.tags["atmexp.error"]
+
+
+def _study_hdf5(path, flights, conflicts, limits, delays):
+    with h5py.File(path, "w") as f:
+        g = f.create_group("Instance")
+        g.create_dataset("flights", data=np.array(flights))
+        g.create_dataset("conflicts", data=np.array(conflicts))
+        g.create_dataset("timeLimits", data=np.array(limits))
+        g.create_dataset("delays", data=np.array(delays))
+        g.attrs["Number of flights"] = len(flights)
+        g.attrs["Number of conflicts"] = len(conflicts)
+
+
+def test_other_encodings_on_a_study_instance_reach_the_brute_force_optimum(cli, tmp_path):
+    """The same instance in each encoding, through the CLI, against enumeration of every delay vector."""
+    import itertools
+
+    flights = [20, 21, 22, 23]
+    conflicts = [[20, 21], [20, 22], [21, 22], [22, 23], [21, 23]]
+    limits = [[0, 0], [-2, 1], [4, 4], [-5, -3], [1, 6]]
+    path = tmp_path / "unseen.h5"
+    _study_hdf5(path, flights, conflicts, limits, np.arange(0, 19, 3))
+    grid = range(0, 19, 3)
+    optimum = min(sum(d) for d in itertools.product(grid, repeat=4)
+                  if all(not (-3 - hi + 1 <= d[flights.index(i)] - d[flights.index(j)] <= 3 - lo - 1)
+                         for (i, j), (lo, hi) in zip(conflicts, limits)))
+    for encoding, bits in (("domain_wall", 6), ("binary", 3)):
+        res = cli(f"encoding={encoding}", "solver=sa", "solver.num_reads=1000", "instance=file",
+                  f"instance.path={path}", "discretization.delay_step=3", "metrics.bootstrap_resamples=100")
+        assert res.returncode == 0, res.stderr
+        (run,) = [r for r in cli.runs() if r.data.tags.get("encoding") == encoding]
+        m = run.data.metrics
+        assert m["optimal_total_delay"] == optimum and m["best_total_delay"] == optimum
+        assert m["logical_qubits"] == 4 * bits + m["ancilla_qubits"]
+        assert (m["ancilla_qubits"] > 0) == (encoding == "binary")
+        assert m["logical_couplers"] > 0 and run.data.params["encoding.name"] == encoding
+
+
+def test_replay_task_rescores_a_run_offline(cli):
+    res = cli(*FAST)
+    assert res.returncode == 0, res.stderr
+    (original,) = cli.runs()
+    res = cli("task=replay", f"task.run_id={original.info.run_id}", "metrics.bootstrap_resamples=200")
+    assert res.returncode == 0, res.stderr
+    (replay,) = [r for r in cli.runs() if r.info.run_id != original.info.run_id]
+    assert replay.info.status == "FINISHED" and replay.data.tags["replay_of"] == original.info.run_id
+    assert replay.data.tags["device_kind"] == "simulated" and replay.data.tags["replay_chain_break"] == "minimize_energy"
+    for key in ("success_probability", "best_total_delay", "optimal_total_delay", "logical_qubits", "physical_qubits"):
+        assert replay.data.metrics[key] == original.data.metrics[key], key
+    res = cli("task=replay", f"task.run_id={original.info.run_id}", "embedding.chain_break=discard")
+    assert res.returncode == 0, res.stderr
+    discard = [r for r in cli.runs() if r.data.tags.get("replay_chain_break") == "discard"][0]
+    assert discard.data.metrics["success_probability"] <= original.data.metrics["success_probability"]
+    missing = cli("task=replay")
+    assert missing.returncode == 2 and "task.run_id" in missing.stderr

@@ -19,7 +19,7 @@ from atmexp.exact.reference import reference_from_delays
 from atmexp.instances.generator import random_instance
 from atmexp.metrics.success import is_optimal
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
-from atmexp.solvers.embedded import chain_break_method
+from atmexp.embedding.chain_breaks import chain_break_method
 from atmexp.solvers.emulator import QpuEmulatorSampler, auto_scale_factor
 
 CHIMERA = dnx.chimera_graph(2)  # 32 qubits, bipartite

@@ -3,9 +3,14 @@ the parent run; task=report renders them into one self-contained page."""
 
 from __future__ import annotations
 
+import csv
+import io
 import re
 import shutil
 import subprocess
+from pathlib import Path
+
+import numpy as np
 
 import pytest
 from hydra import compose, initialize_config_dir
@@ -21,8 +26,11 @@ STUDY = ["fig02_components", "fig03_size_histograms", "fig04_degree", "fig05_deg
          "fig16_success_vs_cmax", "table1_dw2x", "table2_dw2000q"]
 
 
+APPENDIX = ["encodings_compare"]  # beyond the study's figures: its appendix's encodings
+
+
 def test_one_experiment_per_study_result():
-    assert EXPERIMENTS == sorted(STUDY)
+    assert EXPERIMENTS == sorted(STUDY + APPENDIX)
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -119,3 +127,33 @@ def test_report_renders_in_headless_browser(shrunk_report, tmp_path):
     subprocess.run([BROWSER, *flags, "--window-size=1200,2000", f"--screenshot={shot}", out.as_uri()],
                    capture_output=True, timeout=120, check=True, cwd=tmp_path)
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000
+
+
+def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
+    """Two instances, one Δ_d, the three encodings: every child logs its sizes on the three targets,
+    the parent the per-encoding table, the grouped aggregate and the figure."""
+    cli = module_cli
+    res = cli("+experiment=encodings_compare", "instance.rank=18,19", "discretization.delay_step=9",
+              "solver.num_reads=300", "embedding.tries=1", "metrics.bootstrap_resamples=50", multirun=True)
+    assert res.returncode == 0, res.stderr[-2000:]
+    client = cli.client()
+    exp = client.get_experiment_by_name("encodings_compare")
+    runs = client.search_runs([exp.experiment_id])
+    (parent,) = [r for r in runs if r.data.tags.get("atmexp.role") == "sweep"]
+    kids = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert len(kids) == 6 and all(k.info.status == "FINISHED" for k in kids)
+    assert {k.data.tags["encoding"] for k in kids} == {"one_hot", "domain_wall", "binary"}
+    for k in kids:
+        for target in ("chimera_c16", "pegasus_p16", "zephyr_z15"):
+            assert f"physical_qubits_{target}" in k.data.metrics and f"c_max_{target}" in k.data.metrics
+        assert k.data.metrics["physical_qubits_chimera_c16"] == k.data.metrics["physical_qubits"]
+    names = {a.path for a in client.list_artifacts(parent.info.run_id)}
+    assert {"summary.csv", "aggregate.csv", "encodings_table.csv", "figures"} <= names
+    assert "figures/encodings_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
+    table = list(csv.DictReader(io.StringIO(
+        Path(client.download_artifacts(parent.info.run_id, "encodings_table.csv", str(cli.tmp))).read_text())))
+    assert [row["encoding"] for row in table] == ["one_hot", "domain_wall", "binary"]
+    by = {row["encoding"]: row for row in table}
+    logical = {e: sorted(k.data.metrics["logical_qubits"] for k in kids if k.data.tags["encoding"] == e) for e in by}
+    assert float(by["domain_wall"]["logical_qubits_median"]) == pytest.approx(np.median(logical["domain_wall"]))
+    assert "one_hot_dd9_logical_qubits_median" in parent.data.metrics

@@ -42,6 +42,8 @@ TARGETS = {
     "zephyr_z15": ("zephyr", (15, 4), "Advantage2"),
 }
 PROPERTIES_TARGET = "solver_properties"
+#: Every value ``embedding.target`` takes.
+TARGET_NAMES: tuple[str, ...] = (*TARGETS, PROPERTIES_TARGET)
 
 
 @dataclass(frozen=True, eq=False)

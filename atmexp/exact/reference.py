@@ -1,13 +1,16 @@
 r"""The pipeline's reference energy, and whether the penalty weights are certified valid.
 
 The reference energy is the QUBO energy of an optimal delay assignment. It is the exact QUBO
-minimum when the penalty weights are *valid*. A sufficient test (used here to *certify*): every
-assignment that breaks a constraint has f_encoding ≥ 1 or f_conflict ≥ 1 (both are integers and all
-terms are non-negative), so its energy is at least min(λ_encoding, λ_conflict). Hence, if
+minimum when the penalty weights are *valid*. Each encoding proves a sufficient test (used here to
+*certify*, :meth:`~atmexp.qubo.encodings.Encoding.certifies`). In one-hot and binary every
+assignment that breaks a constraint has f_encoding ≥ 1 or f_conflict ≥ 1 (integers, and no part is
+negative), so its energy is at least min(λ_encoding, λ_conflict); hence, if
 
 .. math::  λ_{encoding} > E^* \quad\text{and}\quad λ_{conflict} > E^*, \qquad E^* = λ_{delay} f_{delay}(d^*)
 
-the minimum is feasible and equals E^*. Otherwise, :func:`resolve_reference` computes the exact
+the minimum is feasible and equals E^*. Domain wall, whose broken walls can lower f_conflict, weights
+its encoding penalty per flight and also needs λ_encoding ≥ λ_conflict
+(:mod:`atmexp.qubo.encodings.domain_wall`). Otherwise, :func:`resolve_reference` computes the exact
 QUBO minimum (weighted MaxSAT, :mod:`atmexp.exact.qubo_maxsat`) when the model is small enough and
 uses that as the reference (label ``exact_qubo``, with ``penalty_valid`` saying whether the minimum
 is a valid assignment). Beyond that size the run is recorded as ``uncertified`` and success is not
@@ -39,9 +42,8 @@ class Reference:
 
 
 def certify(qubo: Qubo, optimum_energy: float) -> bool:
-    """The sufficient validity test above."""
-    w = qubo.weights
-    return w.encoding > optimum_energy and w.conflict > optimum_energy
+    """The encoding's sufficient validity test (module docstring)."""
+    return qubo.encoding.certifies(qubo.weights, optimum_energy, qubo.instance, qubo.grid, qubo.delta_t)
 
 
 def reference_from_delays(qubo: Qubo, solution: DelaySolution) -> Reference:

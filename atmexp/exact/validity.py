@@ -1,8 +1,9 @@
-r"""Penalty-weight validity maps (the study's Fig. 11) and the certified weights.
+r"""Penalty-weight validity maps (the study's Fig. 11) and the certified weights, in any encoding.
 
-For an instance, a grid and λ_delay, the QUBO is f = λ_delay f_delay + λ_e f_encoding + λ_c
-f_conflict (:mod:`atmexp.qubo.model`). Split the assignments x into *feasible* ones (one-hot and
-conflict-free: f_encoding = f_conflict = 0) and *infeasible* ones (at least one constraint broken):
+For an instance, a grid, an encoding and λ_delay, the QUBO is f = λ_delay f_delay + λ_e f_encoding
++ λ_c f_conflict (:mod:`atmexp.qubo.model`). Split the assignments x into *feasible* ones (every
+flight's bits a valid state of the encoding, every auxiliary equal to its product, and no conflict
+real: f_encoding = f_conflict = 0) and *infeasible* ones (at least one constraint broken):
 
 .. math::
 
@@ -17,25 +18,33 @@ a relative tolerance of 1e-9): then every minimiser of f is feasible, whichever 
 returns. At a tie (E_inf = E_feas) some minimiser breaks a constraint and the pair is *invalid*.
 This is what is computed here, exactly, with two solves per point: E_feas once (delay MaxSAT), and
 E_inf by weighted MaxSAT on the QUBO (:func:`~atmexp.exact.qubo_maxsat.qubo_wcnf`) plus hard
-clauses forcing a violation: a selector e_i per flight ("flight i has no bit set, or two bits
-set") and c_{ia,jb} per conflicting value pair ("both bits set"), and one clause that some selector
-holds.
+clauses forcing a violation. The encoding supplies the violations as conjunctions of literals
+(:meth:`~atmexp.qubo.encodings.Encoding.invalid_patterns`: in one-hot "no bit set" and "bits l and
+m set"; in domain wall "y_l = 0, y_{l+1} = 1"; in binary "index above N_d"), an auxiliary p = u·v
+is wrong in three patterns, and a conflict is real when the value literals of a forbidden pair hold
+(:meth:`~atmexp.qubo.encodings.Encoding.value_literals`). Each pattern gets a selector implying its
+literals, and one clause asks that some selector holds.
 
-**Monotone in each weight.** E_inf is a minimum of functions linear in (λ_e, λ_c) with
-non-negative slopes (f_encoding, f_conflict ≥ 0), so it is non-decreasing and concave in each;
-E_feas is constant. Hence validity along either axis switches at most once, from invalid to
-valid, and bisection between two adjacent grid points of different validity converges to the
-boundary. The valid region is an intersection of half-planes λ_e a + λ_c b > E_feas − λ_delay g
-(one per infeasible x with f_encoding = a, f_conflict = b, f_delay = g): a *box*
-{λ_e > t_e} ∩ {λ_c > t_c} exactly when the binding half-planes are those of assignments breaking
-only one kind of constraint. On the grid: box-shaped iff valid(λ_e, λ_c) = valid(λ_e, λ_c^max) ∧
-valid(λ_e^max, λ_c) at every point.
+**Monotone in a weight whose part is non-negative.** E_inf is a minimum of functions linear in
+(λ_e, λ_c) with slopes (f_encoding(x), f_conflict(x)). Where a part is ≥ 0 on every state (both in
+one-hot and binary; f_encoding only in domain wall, whose conflict part can be negative off the
+valid states), E_inf is non-decreasing and concave in that weight; E_feas is constant. Hence
+validity along such an axis switches at most once, from invalid to valid, and bisection between two
+adjacent grid points of different validity converges to the boundary. In one-hot and binary the
+valid region is an intersection of half-planes λ_e a + λ_c b > E_feas − λ_delay g (one per
+infeasible x with f_encoding = a, f_conflict = b, f_delay = g): a *box* {λ_e > t_e} ∩ {λ_c > t_c}
+exactly when the binding half-planes are those of assignments breaking only one kind of
+constraint. On the grid: box-shaped iff valid(λ_e, λ_c) = valid(λ_e, λ_c^max) ∧ valid(λ_e^max, λ_c)
+at every point. Along a non-monotone axis bisection still finds a switch inside each bracket, and
+no exact switch is claimed.
 
-**Certified weights** (:func:`certified_weights`): every infeasible x has f_encoding ≥ 1 or
-f_conflict ≥ 1 (integers) and all terms are non-negative, so E_inf ≥ min(λ_e, λ_c); λ_e, λ_c >
-E_feas is sufficient (:func:`~atmexp.exact.reference.certify`). The smallest weights that bound
-proves valid are E_feas plus a margin, here a fraction ``margin`` of one delay step's energy
-λ_delay Δ_d / s (default 1 %), which keeps the weights exact small fractions.
+**Certified weights** (:func:`certified_weights`): each encoding proves a sufficient bound
+(:meth:`~atmexp.qubo.encodings.Encoding.certifies`, derived in its module). In one-hot and binary
+every infeasible x has f_encoding ≥ 1 or f_conflict ≥ 1 with no negative part, so λ_e, λ_c > E_feas
+suffices; domain wall, whose encoding penalty is weighted per flight by its conflicts, needs
+λ_e ≥ λ_c as well (or a larger margin on λ_e when λ_e < λ_c).
+The smallest weights a bound proves valid are taken with a margin, a fraction ``margin`` of one
+delay step's energy λ_delay Δ_d / s (default 1 %), which keeps the weights exact small fractions.
 """
 
 from __future__ import annotations
@@ -54,7 +63,9 @@ from atmexp.exact.delay_maxsat import solve_delays
 from atmexp.exact.qubo_maxsat import compute_within, qubo_wcnf
 from atmexp.exact.reference import certify
 from atmexp.instances.instance import Instance
-from atmexp.qubo.model import DelayGrid, PenaltyWeights, Qubo, build_qubo, forbidden_pairs, label
+from atmexp.qubo.encodings import Encoding
+from atmexp.qubo.encodings.one_hot import OneHot
+from atmexp.qubo.model import DelayGrid, PenaltyWeights, Qubo, build_qubo
 from atmexp.standards import DELTA_T_MIN
 
 TIE_RTOL = 1e-9
@@ -79,8 +90,8 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
     stratified (weight levels, heaviest first; a complete algorithm with the same optimum): at
     large penalty weights plain RC2 climbs the heavy penalty cost in steps of the small delay
     weights (a 4-flight, 5-conflict instance at Δ_d = 3, d_max = 18, λ = 2.5: 14.5 s plain, 0.18 s
-    stratified). Before any solve, a cheap candidate that attains the lower bound min(λ_e, λ_c)
-    is returned as it is (:func:`_bound_attained`).
+    stratified). Before any solve, a cheap candidate that attains the encoding's lower bound on
+    E_inf is returned as it is (:func:`_bound_attained`).
     """
     t0 = time.perf_counter()
     attained = _bound_attained(qubo, t0)
@@ -88,84 +99,60 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
         return attained
     wcnf, ids, constant, scale = qubo_wcnf(qubo.bqm)
     top = max([len(ids), wcnf.nv])
-    nd = qubo.grid.num_steps
     selectors = []
 
-    def new() -> int:
+    def pattern(literals) -> None:
+        """A selector t with t → every literal: t true means the pattern holds."""
         nonlocal top
         top += 1
-        return top
+        for name, value in literals:
+            wcnf.append([-top, ids[name] if value else -ids[name]])
+        selectors.append(top)
 
-    for i in qubo.instance.flights:
-        bits = [ids[label(i, l)] for l in range(nd + 1)]
-        e, zero, two = new(), new(), new()
-        wcnf.append([-e, zero, two])
-        for b in bits:
-            wcnf.append([-zero, -b])  # zero → no bit set
-        pairs = []
-        for a in range(nd + 1):
-            for m in range(a + 1, nd + 1):
-                t = new()
-                wcnf.append([-t, bits[a]])
-                wcnf.append([-t, bits[m]])
-                pairs.append(t)
-        wcnf.append([-two] + pairs)  # two → some pair of bits set
-        selectors.append(e)
-    for (i, j), (lo, hi) in zip(qubo.instance.conflicts, qubo.instance.forbidden_differences(qubo.delta_t)):
-        for a, b in forbidden_pairs(lo, hi, qubo.grid):
-            c = new()
-            wcnf.append([-c, ids[label(i, a)]])
-            wcnf.append([-c, ids[label(j, b)]])
-            selectors.append(c)
+    for pats in _violation_patterns(qubo):
+        pattern(pats)
     wcnf.append(selectors)
     with RC2Stratified(wcnf) as rc2:
         model = compute_within(rc2, timeout_s)
     elapsed = time.perf_counter() - t0
     if model is None:
-        # The hard part always has a model (all bits zero breaks every flight's encoding), so
-        # None means the call was interrupted.
+        # The hard part always has a model (every infeasible state satisfies it), so None means
+        # the call was interrupted.
         return InfeasibleMinimum("timeout", None, None, None, None, elapsed)
     true = {lit for lit in model if lit > 0}
     sample = {v: int(k in true) for v, k in ids.items()}
-    return InfeasibleMinimum("optimal", float(qubo.bqm.energy(sample)), sample, *_violations(qubo, sample), elapsed)
+    return InfeasibleMinimum("optimal", float(qubo.bqm.energy(sample)), sample, *qubo.violations(sample), elapsed)
 
 
-def _violations(qubo: Qubo, sample: dict[str, int]) -> tuple[float, float]:
-    """(f_encoding, f_conflict) of ``sample``."""
-    nd = qubo.grid.num_steps
-    bits = {(i, l): sample[label(i, l)] for i in qubo.instance.flights for l in range(nd + 1)}
-    f_enc = float(sum((sum(bits[(i, l)] for l in range(nd + 1)) - 1) ** 2 for i in qubo.instance.flights))
-    f_conf = float(sum(
-        bits[(i, a)] * bits[(j, b)]
-        for (i, j), (lo, hi) in zip(qubo.instance.conflicts, qubo.instance.forbidden_differences(qubo.delta_t))
-        for a, b in forbidden_pairs(lo, hi, qubo.grid)
-    ))
-    return f_enc, f_conf
+def _violation_patterns(qubo: Qubo):
+    """Conjunctions of literals whose disjunction holds exactly on the infeasible states: a flight's
+    bits invalid, an auxiliary not equal to its product, or (valid) values in a real conflict."""
+    enc, nd = qubo.encoding, qubo.grid.num_steps
+    for i in qubo.instance.flights:
+        yield from enc.invalid_patterns(i, nd)
+    for p, u, v in qubo.terms.products:
+        yield ((p, True), (u, False))
+        yield ((p, True), (v, False))
+        yield ((p, False), (u, True), (v, True))
+    for (i, j), (lo, hi) in zip(qubo.instance.conflicts, qubo.instance.forbidden_differences(qubo.delta_t)):
+        for a, b in qubo.grid.forbidden_pairs(lo, hi):
+            yield enc.value_literals(i, a, nd) + enc.value_literals(j, b, nd)
 
 
 def _bound_attained(qubo: Qubo, t0: float) -> InfeasibleMinimum | None:
-    r"""The minimum without a solve, when a cheap candidate attains the lower bound.
+    r"""The minimum without a solve, when a cheap candidate attains the encoding's lower bound.
 
-    With no negative weight, every infeasible x has f_encoding ≥ 1 or f_conflict ≥ 1 and every term
-    is ≥ 0, so E_inf ≥ min(λ_e, λ_c). Candidates: all flights at zero delay (infeasible when some
-    conflict is active there, f = λ_c · their number), and the same with one flight's bits cleared
-    (f = λ_e + λ_c · the remaining active conflicts). At large weights the bound is often attained,
-    and there the MaxSAT search is slowest (it must climb the heavy penalties)."""
-    w = qubo.weights
-    if min(w.encoding, w.conflict, w.delay) < 0:
+    One-hot: with no negative weight, every infeasible x has f_encoding ≥ 1 or f_conflict ≥ 1 and
+    every term is ≥ 0, so E_inf ≥ min(λ_e, λ_c). Candidates: all flights at zero delay (infeasible
+    when some conflict is active there, f = λ_c · their number), and the same with one flight's
+    bits cleared (f = λ_e + λ_c · the remaining active conflicts). At large weights the bound is
+    often attained, and there the MaxSAT search is slowest (it must climb the heavy penalties)."""
+    bound = qubo.encoding.infeasible_floor(qubo.weights)
+    if bound is None:
         return None
-    bound = min(w.encoding, w.conflict)
     tol = TIE_RTOL * max(1.0, abs(bound))
-    base = {v: 0 for v in qubo.bqm.variables}
-    for i in qubo.instance.flights:
-        base[label(i, 0)] = 1
-    candidates = [base]
-    for i in qubo.instance.flights:
-        x = dict(base)
-        x[label(i, 0)] = 0
-        candidates.append(x)
-    for x in candidates:
-        f_enc, f_conf = _violations(qubo, x)
+    for x in qubo.encoding.infeasible_candidates(qubo):
+        f_enc, f_conf = qubo.violations(x)
         if f_enc == 0 and f_conf == 0:
             continue  # feasible: not a candidate for E_inf
         energy = float(qubo.bqm.energy(x))
@@ -242,9 +229,9 @@ class ValidityMap:
 
 
 def _evaluate(args) -> PointResult:
-    instance, grid, lam_e, lam_c, delay_weight, delay_scale, delta_t, e_feas, timeout_s = args
+    instance, grid, encoding, lam_e, lam_c, delay_weight, delay_scale, delta_t, e_feas, timeout_s = args
     weights = PenaltyWeights(encoding=lam_e, conflict=lam_c, delay=delay_weight, delay_scale=delay_scale)
-    q = build_qubo(instance, grid=grid, weights=weights, delta_t=delta_t)
+    q = build_qubo(instance, grid=grid, weights=weights, encoding=encoding, delta_t=delta_t)
     m = infeasible_minimum(q, timeout_s=timeout_s)
     if m.status != "optimal":
         return PointResult(lam_e, lam_c, None, None, None, None)
@@ -252,8 +239,10 @@ def _evaluate(args) -> PointResult:
     return PointResult(lam_e, lam_c, bool(valid), m.energy, m.encoding_violations, m.conflict_violations)
 
 
-def _exact_switches(brackets, points, e_feas: float, run, steps: int):
-    """Exact switch points by a Newton (Dinkelbach) search from the invalid end of each bracket.
+def _exact_switches(brackets, points, e_feas: float, run, steps: int, axes: frozenset[str]):
+    """Exact switch points by a Newton (Dinkelbach) search from the invalid end of each bracket,
+    along the ``axes`` in which validity is monotone (the encoding's
+    :attr:`~atmexp.qubo.encodings.Encoding.monotone_axes`).
 
     At an invalid λ the minimiser x found has energy E_x(λ) = λ_e a + λ_c b + c (a = f_encoding,
     b = f_conflict of x), linear along the axis with slope a (or b) > 0. Its root t of E_x(t) =
@@ -267,6 +256,8 @@ def _exact_switches(brackets, points, e_feas: float, run, steps: int):
     evaluated: list[PointResult] = []
     active = []
     for axis, fixed, inv, _val in brackets:
+        if axis not in axes:
+            continue
         p = by_key.get((inv, fixed) if axis == "encoding" else (fixed, inv))
         if p is not None and p.valid is False:
             active.append((axis, fixed, p))
@@ -275,7 +266,7 @@ def _exact_switches(brackets, points, e_feas: float, run, steps: int):
         tasks, keys = [], []
         for axis, fixed, p in active:
             slope = p.encoding_violations if axis == "encoding" else p.conflict_violations
-            if not slope:
+            if not slope or slope < 0:
                 continue
             lam = p.encoding if axis == "encoding" else p.conflict
             # Snap to a small-denominator fraction (the switches are rationals with denominators
@@ -315,6 +306,7 @@ def validity_map(
     grid: DelayGrid,
     lambdas_encoding,
     lambdas_conflict,
+    encoding: Encoding | None = None,
     delay_weight: float = 1.0,
     delay_scale: str = "normalized",
     refine_steps: int = 6,
@@ -331,9 +323,11 @@ def validity_map(
     each exact solve (the delay optimum, and E_inf at each point); an undecided point is recorded
     as None and skipped by the refinement. Progress goes to stderr when ``progress``. Cost: one
     weighted MaxSAT per point, (grid points + 2 · refine_steps · number of switches) in all;
-    meant for QUBOs up to about 60 variables. Deterministic: no randomness enters.
+    meant for QUBOs up to about 60 variables. Deterministic: no randomness enters. ``encoding``
+    defaults to one-hot; exact switches are searched only along its monotone axes.
     """
     t0 = time.perf_counter()
+    encoding = encoding if encoding is not None else OneHot()
     lam_e = tuple(float(v) for v in lambdas_encoding)
     lam_c = tuple(float(v) for v in lambdas_conflict)
     if not lam_e or not lam_c or list(lam_e) != sorted(set(lam_e)) or list(lam_c) != sorted(set(lam_c)):
@@ -351,7 +345,7 @@ def validity_map(
                            threshold_conflict=None, threshold_conflict_invalid=None,
                            switch_encoding=None, switch_conflict=None, box_shaped=None, time_s=time.perf_counter() - t0, **common)
     e_feas = delay_weight * sol.total_delay / unit
-    job = lambda a, b: (instance, grid, a, b, delay_weight, delay_scale, delta_t, e_feas, timeout_s)  # noqa: E731
+    job = lambda a, b: (instance, grid, encoding, a, b, delay_weight, delay_scale, delta_t, e_feas, timeout_s)  # noqa: E731
 
     pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
     done_count = [0]
@@ -404,7 +398,7 @@ def validity_map(
                     br[2] = m
                 keep.append(br)
             brackets = keep
-        switches = _exact_switches(allbr, pts + refined, e_feas, run, exact_steps)
+        switches = _exact_switches(allbr, pts + refined, e_feas, run, exact_steps, encoding.monotone_axes)
         refined.extend(switches[1])
     finally:
         if pool:
@@ -465,14 +459,17 @@ def certified_weights(
     instance: Instance,
     *,
     grid: DelayGrid,
+    encoding: Encoding | None = None,
     delay_weight: float = 1.0,
     delay_scale: str = "normalized",
     margin: float = 0.01,
     timeout_s: float | None = None,
     delta_t: int = DELTA_T_MIN,
 ) -> CertifiedWeights:
-    """λ_encoding = λ_conflict = E_feas + margin · λ_delay Δ_d / s (module docstring).
+    """The smallest weights the encoding's sufficient bound proves valid, plus ``margin`` of one
+    delay step's energy λ_delay Δ_d / s (:meth:`~atmexp.qubo.encodings.Encoding.certified`).
 
+    In all three encodings: λ_encoding = λ_conflict = E_feas + margin · λ_delay Δ_d / s.
     ``margin`` (> 0) is a fraction of one delay step's energy. Returns status ``infeasible`` or
     ``timeout`` (weights None) when the delay optimum is not known.
 
@@ -480,16 +477,26 @@ def certified_weights(
     >>> inst = Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((0, 0),))
     >>> certified_weights(inst, grid=DelayGrid(delay_step=3, max_delay=6)).weights.encoding  # 3/6 + 0.01·3/6
     0.505
+    >>> from atmexp.qubo.encodings.domain_wall import DomainWall
+    >>> w = certified_weights(inst, grid=DelayGrid(delay_step=3, max_delay=6), encoding=DomainWall()).weights
+    >>> w.encoding, w.conflict
+    (0.505, 0.505)
     """
     if margin <= 0:
         raise ValueError("margin must be positive: the sufficient bound is strict")
+    encoding = encoding if encoding is not None else OneHot()
     sol = solve_delays(instance, grid=grid, timeout_s=timeout_s, delta_t=delta_t)
     if sol.status != "optimal":
         return CertifiedWeights(sol.status, None, None, None, margin)
-    unit = PenaltyWeights(delay_scale=delay_scale).delay_unit(grid)
-    e_star = delay_weight * sol.total_delay / unit
-    lam = round(e_star + margin * delay_weight * grid.delay_step / unit, 12)
-    weights = PenaltyWeights(encoding=lam, conflict=lam, delay=delay_weight, delay_scale=delay_scale)
-    q = build_qubo(instance, grid=grid, weights=weights, delta_t=delta_t)
+    # Exact fractions, so that the weights (and the QUBO's coefficients) stay small-denominator
+    # rationals that the exact QUBO solvers read without rounding.
+    unit = Fraction(PenaltyWeights(delay_scale=delay_scale).delay_unit(grid)).limit_denominator()
+    lam_d = Fraction(repr(float(delay_weight)))
+    e_star = lam_d * sol.total_delay / unit
+    lam_e, lam_c = encoding.certified(e_star, Fraction(repr(float(margin))) * lam_d * grid.delay_step / unit,
+                                      instance, grid, delta_t)
+    weights = PenaltyWeights(encoding=float(lam_e), conflict=float(lam_c), delay=delay_weight, delay_scale=delay_scale)
+    e_star = float(e_star)
+    q = build_qubo(instance, grid=grid, weights=weights, encoding=encoding, delta_t=delta_t)
     assert certify(q, float(q.bqm.energy(q.assignment(sol.delays))))  # the bound, as reference.py tests it
     return CertifiedWeights("optimal", weights, e_star, sol.total_delay, margin)

@@ -19,7 +19,7 @@ import numpy as np
 from atmexp.metrics.bootstrap import bootstrap_intervals
 from atmexp.metrics.success import R99_CONVENTION, is_optimal, r99, success_probability
 from atmexp.qubo.model import Qubo
-from atmexp.solvers.dispatch import Samples
+from atmexp.solvers.sampling import Samples
 
 
 @dataclass(frozen=True)

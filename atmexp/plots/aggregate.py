@@ -26,9 +26,13 @@ from atmexp.plots.dataset import STUDY_STYLE, save  # noqa: E402
 
 @dataclass
 class FigureResult:
+    """The PNG, rows beside the study's numbers (``comparison_with_study.csv``), summary metrics for
+    the parent run, and further tables (``<name>.csv``)."""
+
     png: Path
     comparison: list[dict] = field(default_factory=list)
     metrics: dict[str, float] = field(default_factory=dict)
+    tables: dict[str, list[dict]] = field(default_factory=dict)
 
 
 def _f(row: dict, key: str, default=np.nan) -> float:
@@ -446,7 +450,84 @@ def table2_dw2000q(rows, groups, *, study, options, fetch, out) -> FigureResult:
     return _table(rows, study, "dw2000q_chimera_c16", "Table II: largest embeddable instances, D-Wave 2000Q (C16)", out)
 
 
+# ----------------------------------------------------------------------------- encodings (appendix)
+
+ENCODING_STYLE = {"one_hot": ("C0", "o"), "domain_wall": ("C1", "s"), "binary": ("C2", "^")}
+COMPARE_TARGETS = ("chimera_c16", "pegasus_p16", "zephyr_z15")
+
+
+def _encodings_table(rows) -> list[dict]:
+    """Per (Δ_d, encoding): medians over the instances, and the physical-qubit ratio to one-hot on
+    the instances both embedded."""
+    keys = ["logical_qubits", "ancilla_qubits", "logical_couplers", "c_max_logical"]
+    for t in COMPARE_TARGETS:
+        keys += [f"physical_qubits_{t}", f"max_chain_length_{t}", f"c_max_{t}"]
+    keys += ["success_probability", "t99_us"]
+    onehot = {(r.get("instance_fingerprint"), r.get("discretization.delay_step")): r for r in rows
+              if r.get("encoding.name") == "one_hot"}
+    out = []
+    for (step, enc), sel in sorted(_split(rows, "discretization.delay_step", "encoding.name").items(),
+                                    key=lambda kv: (_f({"v": kv[0][0]}, "v"), list(ENCODING_STYLE).index(kv[0][1])
+                                                    if kv[0][1] in ENCODING_STYLE else 9)):
+        entry = {"delay_step": int(_f({"v": step}, "v")), "encoding": enc, "instances": len(sel)}
+        for t in COMPARE_TARGETS:
+            entry[f"embedded_{t}"] = sum(_f(r, f"embedded_{t}", 0.0) > 0 for r in sel)
+        for k in keys:
+            vals = [_f(r, k) for r in sel]
+            vals = [v for v in vals if np.isfinite(v)]
+            entry[f"{k}_median"] = float(np.median(vals)) if vals else np.nan
+        ratios = []
+        for r in sel:
+            base = onehot.get((r.get("instance_fingerprint"), r.get("discretization.delay_step")))
+            a, b = _f(r, "physical_qubits_chimera_c16"), _f(base or {}, "physical_qubits_chimera_c16")
+            if np.isfinite(a) and np.isfinite(b) and b > 0:
+                ratios.append(a / b)
+        entry["physical_qubits_chimera_c16_vs_one_hot_median"] = float(np.median(ratios)) if ratios else np.nan
+        out.append(entry)
+    return out
+
+
+def encodings_compare(rows, groups, *, study, options, fetch, out) -> FigureResult:
+    """Per Δ_d (rows of panels), against N_f: logical and physical qubits, the embedded C_max and p,
+    medians over instances with 35–65 % bands, one colour per encoding."""
+    panels = [("logical_qubits", "logical qubits"), ("physical_qubits_chimera_c16", "physical qubits, C16"),
+              ("physical_qubits_zephyr_z15", "physical qubits, Z15"), ("c_max_chimera_c16", "$C_{max}$ embedded, C16"),
+              ("success_probability", "p (emulator, C16)")]
+    steps = sorted({int(_f(r, "discretization.delay_step")) for r in rows})
+    fig, axes = plt.subplots(len(steps), len(panels), figsize=(3.2 * len(panels), 2.6 * len(steps)), squeeze=False)
+    for row_axes, step in zip(axes, steps):
+        sel_step = [r for r in rows if int(_f(r, "discretization.delay_step")) == step]
+        for ax, (metric, label) in zip(row_axes, panels):
+            for enc, (colour, marker) in ENCODING_STYLE.items():
+                sel = [r for r in sel_step if r.get("encoding.name") == enc]
+                g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
+                if not g:
+                    continue
+                xs = np.array([float(e["num_flights"]) for e in g])
+                med = np.array([e[f"{metric}_median"] for e in g])
+                ax.plot(xs, med, marker=marker, color=colour, ms=3, lw=1, label=enc)
+                ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=colour,
+                                alpha=0.15, lw=0)
+            if metric.startswith(("physical", "logical", "c_max")):
+                ax.set_yscale("log")
+            ax.set_title(f"{label}, $Δ_d$={step}", fontsize=8)
+            ax.tick_params(labelsize=7)
+        row_axes[0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("$N_f$", fontsize=8)
+    fig.suptitle("Encodings of a flight's delay on the I_18 components (medians, 35–65 % bands)", fontsize=10)
+    table = _encodings_table(rows)
+    metrics = {}
+    for e in table:
+        stem = f"{e['encoding']}_dd{e['delay_step']}"
+        for k in ("logical_qubits", "physical_qubits_chimera_c16", "c_max_chimera_c16", "success_probability"):
+            if np.isfinite(e[f"{k}_median"]):
+                metrics[f"{stem}_{k}_median"] = e[f"{k}_median"]
+    return FigureResult(save(fig, out), metrics=metrics, tables={"encodings_table": table})
+
+
 FIGURES: dict[str, Callable[..., FigureResult]] = {
+    "encodings_compare": encodings_compare,
     "fig08_discretization": fig08_discretization,
     "fig09_10_exact_vs_icm": fig09_10_exact_vs_icm,
     "fig11_validity_map": fig11_validity_map,

@@ -1,22 +1,22 @@
-r"""The departure-delay QUBO of the study (MODEL.md §4), as a dimod ``BinaryQuadraticModel``.
+r"""The departure-delay QUBO of the study (MODEL.md §4) in a chosen encoding, as a dimod BQM.
 
-One-hot bits x_{i,l} ("d[i,l]" in the paper): flight i takes delay d_i = Δ_d·l, l ∈ {0, …, N_d}.
+Flight i takes delay d_i = Δ_d·a_i, a_i ∈ {0, …, N_d}, written in bits by an
+:class:`~atmexp.qubo.encodings.Encoding` (one-hot by default: x_{i,l}, "d[i,l]" in the paper).
 
 .. math::
 
     f = λ_{delay} f_{delay} + λ_{encoding} f_{encoding} + λ_{conflict} f_{conflict}
 
-    f_{delay} = \frac{1}{s} \sum_i \sum_l Δ_d\, l\, x_{i,l}
-        \qquad s = d_{max} \text{ (normalized) or } 1 \text{ (minutes)}
+    f_{delay} = \frac{Δ_d}{s} \sum_i a_i \qquad s = d_{max} \text{ (normalized) or } 1 \text{ (minutes)}
 
-    f_{encoding} = \sum_i \Big(\sum_l x_{i,l} - 1\Big)^2
-        = \sum_i \Big(1 - \sum_l x_{i,l} + 2 \sum_{l<l'} x_{i,l} x_{i,l'}\Big)
+    f_{encoding} = \sum_i f_{encoding,i}, \qquad
+    f_{conflict} = \sum_k \sum_l [a_{i_k} = l]\,[a_{j_k} \in F_k(l)]
 
-    f_{conflict} = \sum_k \sum_{(l, l'):\, Δ_d (l - l') \in B_k} x_{i_k,l}\, x_{j_k,l'}
-
-where conflict k joins flights i_k < j_k and B_k is its interval of forbidden differences; several
-conflicts of one pair add up. Variables are labelled ``"d[i,l]"`` (strings, so that the model, the
-embedding and the samples all survive JSON unchanged).
+where conflict k joins flights i_k < j_k, B_k is its interval of forbidden differences and
+F_k(l) = {m : Δ_d (l − m) ∈ B_k}; several conflicts of one pair add up. In one-hot this is
+f_encoding = Σ_i (Σ_l x_{i,l} − 1)² and f_conflict = Σ_k Σ_{Δ_d(l−m) ∈ B_k} x_{i_k,l} x_{j_k,m}.
+Variables are labelled with strings, so that the model, the embedding and the samples all survive
+JSON unchanged.
 
 >>> from atmexp.instances import Instance
 >>> inst = Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((0, 0),))
@@ -27,6 +27,10 @@ embedding and the samples all survive JSON unchanged).
 1.0
 >>> float(q.bqm.energy({"d[0,0]": 1, "d[0,1]": 0, "d[1,0]": 1, "d[1,1]": 0}))  # d = (0, 0): in conflict
 1.0
+>>> from atmexp.qubo.encodings.domain_wall import DomainWall
+>>> dw = build_qubo(inst, grid=DelayGrid(delay_step=3, max_delay=3), weights=PenaltyWeights(), encoding=DomainWall())
+>>> dw.variables, float(dw.bqm.energy(dw.assignment({0: 0, 1: 3})))
+(('y[0,1]', 'y[1,1]'), 1.0)
 """
 
 from __future__ import annotations
@@ -39,28 +43,14 @@ import numpy as np
 
 from atmexp.fingerprint import fingerprint
 from atmexp.instances.instance import Instance
+from atmexp.qubo.encodings import Encoding, Part, Terms
+from atmexp.qubo.encodings.one_hot import OneHot, label
+from atmexp.qubo.grid import DelayGrid
 from atmexp.standards import DELTA_T_MIN
 
+__all__ = ["DelayGrid", "PenaltyWeights", "Qubo", "Decoded", "build_qubo", "label"]
 
-@dataclass(frozen=True)
-class DelayGrid:
-    """d_i ∈ {0, Δ_d, …, d_max}; N_d = d_max / Δ_d."""
-
-    delay_step: int
-    max_delay: int
-
-    def __post_init__(self) -> None:
-        if self.delay_step < 1 or self.max_delay < 1 or self.max_delay % self.delay_step:
-            raise ValueError(f"delay_step={self.delay_step} must divide max_delay={self.max_delay}")
-
-    @property
-    def num_steps(self) -> int:
-        """N_d."""
-        return self.max_delay // self.delay_step
-
-    @property
-    def values(self) -> tuple[int, ...]:
-        return tuple(range(0, self.max_delay + 1, self.delay_step))
+DELAY_SCALES: tuple[str, ...] = ("normalized", "minutes")
 
 
 @dataclass(frozen=True)
@@ -71,69 +61,83 @@ class PenaltyWeights:
     delay_scale: str = "normalized"
 
     def __post_init__(self) -> None:
-        if self.delay_scale not in ("normalized", "minutes"):
-            raise ValueError(f"delay_scale must be normalized or minutes, not {self.delay_scale!r}")
+        if self.delay_scale not in DELAY_SCALES:
+            raise ValueError(f"delay_scale must be one of {', '.join(DELAY_SCALES)}, not {self.delay_scale!r}")
 
     def delay_unit(self, grid: DelayGrid) -> float:
         """Minutes per unit of f_delay: d_max when normalized, 1 otherwise."""
         return float(grid.max_delay) if self.delay_scale == "normalized" else 1.0
 
 
-def label(i: int, l: int) -> str:
-    """Variable label of x_{i,l}."""
-    return f"d[{i},{l}]"
-
-
-def parse_label(v: str) -> tuple[int, int]:
-    """Inverse of :func:`label`."""
-    i, l = v[2:-1].split(",")
-    return int(i), int(l)
-
-
 @dataclass(frozen=True, eq=False)
 class Qubo:
-    """The model and what it was built from. ``variables`` is flight-major: (i, l) in order."""
+    """The model and what it was built from. ``variables``: the flights' bits (flight-major), then
+    the encoding's auxiliary variables."""
 
     bqm: dimod.BinaryQuadraticModel
     instance: Instance
     grid: DelayGrid
     weights: PenaltyWeights
+    encoding: Encoding
+    terms: Terms
     delta_t: int = DELTA_T_MIN
 
     @property
     def num_logical_qubits(self) -> int:
         return self.bqm.num_variables
 
-    @cached_property
+    @property
+    def num_ancillas(self) -> int:
+        """Auxiliary variables (the binary encoding's products; 0 in one-hot and domain wall)."""
+        return len(self.terms.products)
+
+    @property
+    def num_couplers(self) -> int:
+        return self.bqm.num_interactions
+
+    @property
     def variables(self) -> tuple[str, ...]:
+        return self.terms.variables
+
+    @cached_property
+    def flight_bits(self) -> tuple[tuple[str, ...], ...]:
         nd = self.grid.num_steps
-        return tuple(label(i, l) for i in self.instance.flights for l in range(nd + 1))
+        return tuple(self.encoding.bits(i, nd) for i in self.instance.flights)
 
     def delay_energy(self, total_delay_minutes: float) -> float:
         """λ_delay·f_delay of a valid assignment with the given total delay."""
         return self.weights.delay * total_delay_minutes / self.weights.delay_unit(self.grid)
 
     def assignment(self, delays: dict[int, int]) -> dict[str, int]:
-        """The one-hot sample encoding ``delays`` (minutes, on the grid)."""
+        """The sample encoding ``delays`` (minutes, on the grid), auxiliaries equal to their products."""
         nd, step = self.grid.num_steps, self.grid.delay_step
-        return {
-            label(i, l): int(delays[i] == l * step) for i in self.instance.flights for l in range(nd + 1)
-        }
+        out: dict[str, int] = {}
+        for i, bits in zip(self.instance.flights, self.flight_bits):
+            out.update(zip(bits, self.encoding.state(delays[i] // step, nd)))
+        for p, u, v in self.terms.products:
+            out[p] = out[u] * out[v]
+        return out
 
     def decode(self, samples: np.ndarray) -> "Decoded":
         """Decode binary samples whose columns follow :attr:`variables` (vectorised).
 
-        A read is *encoding-valid* when each flight has exactly one bit set, and *feasible* when it
-        is also conflict-free; ``delays`` holds d_i in minutes (−1 where the encoding is broken).
+        A read is *encoding-valid* when every flight's bits are a valid state of the encoding, and
+        *feasible* when it is also conflict-free; ``delays`` holds d_i in minutes (−1 where the
+        encoding is broken). Auxiliary variables are not read.
         """
         samples = np.asarray(samples, dtype=np.int8)
-        n_f, nd = self.instance.num_flights, self.grid.num_steps
-        bits = samples.reshape(len(samples), n_f, nd + 1)
-        ones = bits.sum(axis=2)
-        encoding_ok = np.all(ones == 1, axis=1)
-        delays = np.where(ones == 1, bits.argmax(axis=2) * self.grid.delay_step, -1)
+        nd, step = self.grid.num_steps, self.grid.delay_step
+        reads = len(samples)
+        delays = np.empty((reads, self.instance.num_flights), dtype=np.int64)
+        encoding_ok = np.ones(reads, dtype=bool)
+        start = 0
+        for c, bits in enumerate(self.flight_bits):
+            valid, a = self.encoding.decode(samples[:, start:start + len(bits)], nd)
+            start += len(bits)
+            encoding_ok &= valid
+            delays[:, c] = np.where(valid, a * step, -1)
         col = {f: c for c, f in enumerate(self.instance.flights)}
-        conflict_free = np.ones(len(samples), dtype=bool)
+        conflict_free = np.ones(reads, dtype=bool)
         for (i, j), (lo, hi) in zip(self.instance.conflicts, self.instance.forbidden_differences(self.delta_t)):
             diff = delays[:, col[i]] - delays[:, col[j]]
             conflict_free &= ~((diff >= lo) & (diff <= hi))
@@ -141,15 +145,25 @@ class Qubo:
         total = np.where(feasible, delays.sum(axis=1), -1)
         return Decoded(encoding_ok=encoding_ok, feasible=feasible, delays=delays, total_delay=total)
 
+    @cached_property
+    def _unit_parts(self) -> tuple[dimod.BinaryQuadraticModel, dimod.BinaryQuadraticModel]:
+        return _part_bqm(self.terms.encoding, self.variables), _part_bqm(self.terms.conflict, self.variables)
+
+    def violations(self, sample: dict[str, int]) -> tuple[float, float]:
+        """(f_encoding, f_conflict) of ``sample``: the slopes of f in λ_encoding and λ_conflict."""
+        enc, conf = self._unit_parts
+        return float(enc.energy(sample)), float(conf.energy(sample))
+
     @property
     def fingerprint(self) -> str:
-        """sha256 of the instance, grid and weights (which fully define the model)."""
+        """sha256 of the instance, grid, weights and encoding (which fully define the model)."""
         return fingerprint(
             {
                 "instance": self.instance.fingerprint,
                 "grid": [self.grid.delay_step, self.grid.max_delay],
                 "weights": [self.weights.encoding, self.weights.conflict, self.weights.delay, self.weights.delay_scale],
                 "delta_t": self.delta_t,
+                "encoding": self.encoding.name,
             }
         )
 
@@ -168,31 +182,37 @@ class Decoded:
     total_delay: np.ndarray
 
 
-def forbidden_pairs(lo: int, hi: int, grid: DelayGrid) -> list[tuple[int, int]]:
-    """All (l, l') with Δ_d·(l − l') ∈ [lo, hi]."""
-    nd, step = grid.num_steps, grid.delay_step
-    return [(a, b) for a in range(nd + 1) for b in range(nd + 1) if lo <= step * (a - b) <= hi]
+def _part_bqm(part: Part, variables) -> dimod.BinaryQuadraticModel:
+    linear = {v: part.linear.get(v, 0.0) for v in variables}
+    return dimod.BinaryQuadraticModel(linear, part.quadratic, part.offset, dimod.BINARY)
 
 
 def build_qubo(
-    instance: Instance, *, grid: DelayGrid, weights: PenaltyWeights, delta_t: int = DELTA_T_MIN
+    instance: Instance,
+    *,
+    grid: DelayGrid,
+    weights: PenaltyWeights,
+    encoding: Encoding | None = None,
+    delta_t: int = DELTA_T_MIN,
 ) -> Qubo:
-    """Build f for ``instance`` on ``grid`` with penalty ``weights``."""
-    nd, step = grid.num_steps, grid.delay_step
-    unit = weights.delay_unit(grid)
-    linear: dict[str, float] = {}
+    """Build f for ``instance`` on ``grid`` with penalty ``weights`` in ``encoding`` (one-hot)."""
+    encoding = encoding if encoding is not None else OneHot()
+    terms = encoding.terms(instance, grid, delay_unit=weights.delay_unit(grid), delta_t=delta_t)
+    d, e, c = terms.delay, terms.encoding, terms.conflict
+    linear = {
+        v: weights.delay * d.linear.get(v, 0.0) + weights.encoding * e.linear.get(v, 0.0)
+        + weights.conflict * c.linear.get(v, 0.0)
+        for v in terms.variables
+    }
     quadratic: dict[tuple[str, str], float] = {}
-    offset = 0.0
-    for i in instance.flights:
-        offset += weights.encoding
-        for l in range(nd + 1):
-            linear[label(i, l)] = weights.delay * step * l / unit - weights.encoding
-        for l in range(nd + 1):
-            for m in range(l + 1, nd + 1):
-                quadratic[(label(i, l), label(i, m))] = 2.0 * weights.encoding
-    for (i, j), (lo, hi) in zip(instance.conflicts, instance.forbidden_differences(delta_t)):
-        for a, b in forbidden_pairs(lo, hi, grid):
-            key = (label(i, a), label(j, b))
-            quadratic[key] = quadratic.get(key, 0.0) + weights.conflict
+    for part, w in ((e, weights.encoding), (c, weights.conflict)):
+        for key, coef in part.quadratic.items():
+            if key in quadratic or key[::-1] in quadratic:
+                key = key if key in quadratic else key[::-1]
+                quadratic[key] += w * coef
+            else:
+                quadratic[key] = w * coef
+    offset = weights.delay * d.offset + weights.encoding * e.offset + weights.conflict * c.offset
     bqm = dimod.BinaryQuadraticModel(linear, quadratic, offset, dimod.BINARY)
-    return Qubo(bqm=bqm, instance=instance, grid=grid, weights=weights, delta_t=delta_t)
+    return Qubo(bqm=bqm, instance=instance, grid=grid, weights=weights, encoding=encoding, terms=terms,
+                delta_t=delta_t)

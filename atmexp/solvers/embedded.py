@@ -13,26 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import dimod
-import networkx as nx
 import numpy as np
-from dwave.embedding import unembed_sampleset
-from dwave.embedding.chain_breaks import MinimizeEnergy, discard, majority_vote
-from dwave.preprocessing import SpinReversalTransformComposite
-from dwave.samplers import SimulatedAnnealingSampler
-from dwave.system import FixedEmbeddingComposite
-from dwave.system.testing import MockDWaveSampler
 
-CHAIN_BREAKS = ("minimize_energy", "majority_vote", "discard")
-
-
-def chain_break_method(name: str, spin_bqm: dimod.BinaryQuadraticModel, chains: dict):
-    if name == "minimize_energy":
-        return MinimizeEnergy(bqm=spin_bqm, embedding=chains)
-    if name == "majority_vote":
-        return majority_vote
-    if name == "discard":
-        return discard
-    raise ValueError(f"chain_break must be one of {', '.join(CHAIN_BREAKS)}, not {name!r}")
+from atmexp.embedding.chain_breaks import chain_break_method
 
 
 class _PassThrough(dimod.ComposedSampler, dimod.Structured):
@@ -76,8 +59,11 @@ class RecordingComposite(_PassThrough):
         return ss
 
 
-def mock_sa_qpu(target, *, num_sweeps: int, seed: int) -> MockDWaveSampler:
+def mock_sa_qpu(target, *, num_sweeps: int, seed: int):
     """MockDWaveSampler on the target graph with dwave-samplers' SA in place of the QPU."""
+    from dwave.samplers import SimulatedAnnealingSampler
+    from dwave.system.testing import MockDWaveSampler
+
     return MockDWaveSampler(
         nodelist=sorted(target.graph.nodes),
         edgelist=sorted(tuple(sorted(e)) for e in target.graph.edges),
@@ -108,6 +94,8 @@ def sample_embedded(
     **child_parameters,
 ) -> EmbeddedSamples:
     """Logical BINARY samples (with ``chain_break_fraction``) and the raw physical ones."""
+    from dwave.system import FixedEmbeddingComposite
+
     spin = bqm.spin if bqm.vartype is dimod.BINARY else bqm
     params = dict(child_parameters, num_reads=num_reads)
     device: dimod.Sampler = child
@@ -137,6 +125,8 @@ class _Gauged(_PassThrough):
         self.seed = seed
 
     def sample(self, bqm, **parameters):
+        from dwave.preprocessing import SpinReversalTransformComposite
+
         rng = np.random.default_rng(self.seed)
         srts = rng.random((self.num_gauges, bqm.num_variables)) > 0.5
         return SpinReversalTransformComposite(self.child).sample(bqm, srts=srts, **parameters)
@@ -144,15 +134,10 @@ class _Gauged(_PassThrough):
 
 def reunembed(raw: dimod.SampleSet, bqm: dimod.BinaryQuadraticModel, chains: dict, *, chain_break: str) -> dimod.SampleSet:
     """Logical samples from saved raw ones, with any chain-break method (for replay)."""
+    from dwave.embedding import unembed_sampleset
+
     spin = bqm.spin if bqm.vartype is dimod.BINARY else bqm
     raw = raw.change_vartype(dimod.SPIN) if raw.vartype is not dimod.SPIN else raw
     ss = unembed_sampleset(raw, chains, spin, chain_break_method=chain_break_method(chain_break, spin, chains),
                            chain_break_fraction=True)
     return ss.change_vartype(dimod.BINARY)
-
-
-def target_of(child) -> nx.Graph:
-    g = nx.Graph()
-    g.add_nodes_from(child.nodelist)
-    g.add_edges_from(child.edgelist)
-    return g

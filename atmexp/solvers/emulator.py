@@ -106,8 +106,9 @@ Defaults and why
   chain couplings (every chain coupling of a uniform chain strength; all couplings of the one-hot
   QUBO are antiferromagnetic). With spin-reversal gauges, chain couplings change sign: pass
   ``chains`` then.
-- ``batch_size = 128``: the fastest on a 1400-qubit Chimera problem (the state and couplings of a
-  batch stay in cache).
+- ``batch_size = 256``: what every ``solver=qpu_emulator`` run has used, so that results stay
+  reproducible (samples depend on the batch size through the random stream); 128 measured a
+  little faster on a 1400-qubit Chimera problem (the state and couplings of a batch stay in cache).
 
 Timing model
 ------------
@@ -142,7 +143,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
-from typing import Iterable, Literal, Mapping, Sequence
+from typing import Iterable, Mapping, Sequence
 
 import dimod
 import networkx as nx
@@ -161,18 +162,23 @@ DEFAULT_ANNEALING_TIME_US = 20.0
 ANNEALING_TIME_RANGE_US = (1.0, 2000.0)
 PRECISION_2000Q = 1.0 / 30.0
 
-NoiseRefresh = Literal["read", "programming", "call"]
+#: When the control errors are drawn (module docstring, *Control errors*).
+NOISE_REFRESH: tuple[str, ...] = ("programming", "read", "call")
 # A ValueError subclass: what dimod structured samplers raise for a variable or edge off the graph.
 StructureError = dimod.exceptions.BinaryQuadraticModelStructureError
 
 
 @dataclass(frozen=True)
 class EmulatorSettings:
-    """Everything that defines the emulator's behaviour (recorded on every sample set)."""
+    """Everything that defines the emulator's behaviour (recorded on every sample set).
+
+    The one source of the emulator's settings: the sampler's keyword arguments and the
+    ``solver=qpu_emulator`` config (``atmexp.solvers.qpu_emulator``) are made from these fields.
+    """
 
     noise_h_sigma: float = PRECISION_2000Q
     noise_j_sigma: float = PRECISION_2000Q
-    noise_refresh: NoiseRefresh = "programming"
+    noise_refresh: str = "programming"
     reads_per_programming: int = 100
     h_range: tuple[float, float] = (-2.0, 2.0)
     j_range: tuple[float, float] = (-1.0, 1.0)
@@ -186,40 +192,41 @@ class EmulatorSettings:
     beta_range: tuple[float, float] = (0.1, 8.0)
     cluster_moves: bool = True
     cluster_bond_fraction: float = 0.5
-    batch_size: int = 128
+    batch_size: int = 256
 
     def __post_init__(self) -> None:
-        if self.noise_h_sigma < 0 or self.noise_j_sigma < 0:
-            raise ValueError("noise sigmas must be >= 0")
-        if self.noise_refresh not in ("read", "programming", "call"):
-            raise ValueError(f"noise_refresh must be read, programming or call, not {self.noise_refresh!r}")
-        if self.reads_per_programming < 1:
-            raise ValueError("reads_per_programming must be >= 1")
+        """Raises ``ValueError`` naming the first field out of range (``name=value ...``)."""
+        for name in ("h_range", "j_range", "beta_range"):  # lists from a config file
+            value = tuple(float(v) for v in getattr(self, name))
+            if len(value) != 2:
+                raise ValueError(f"{name}={list(value)} must be a pair [low, high]")
+            object.__setattr__(self, name, value)
+        for name in ("noise_h_sigma", "noise_j_sigma", "programming_time_us", "programming_thermalization_us",
+                     "readout_time_us", "delay_between_reads_us", "readout_thermalization_us"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 0")
+        if self.noise_refresh not in NOISE_REFRESH:
+            raise ValueError(f"noise_refresh={self.noise_refresh!r} is not allowed; allowed values: "
+                             f"{', '.join(NOISE_REFRESH)}")
+        for name in ("reads_per_programming", "min_sweeps", "batch_size"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 1")
         for name in ("h_range", "j_range"):
             lo, hi = getattr(self, name)
             if not lo < 0 < hi:
-                raise ValueError(f"{name} must contain 0 strictly inside, not {(lo, hi)}")
-        if self.sweeps_per_us <= 0 or self.min_sweeps < 1:
-            raise ValueError("sweeps_per_us must be > 0 and min_sweeps >= 1")
+                raise ValueError(f"{name}={[lo, hi]} must contain 0 strictly inside")
+        if self.sweeps_per_us <= 0:
+            raise ValueError(f"sweeps_per_us={self.sweeps_per_us} must be > 0")
         b0, b1 = self.beta_range
         if not 0 < b0 <= b1:
-            raise ValueError(f"beta_range must satisfy 0 < start <= end, not {self.beta_range}")
+            raise ValueError(f"beta_range={[b0, b1]} must satisfy 0 < start <= end")
         if not 0 < self.cluster_bond_fraction <= 1:
-            raise ValueError("cluster_bond_fraction must be in (0, 1]")
-        if self.batch_size < 1:
-            raise ValueError("batch_size must be >= 1")
-        for name in ("programming_time_us", "programming_thermalization_us", "readout_time_us",
-                     "delay_between_reads_us", "readout_thermalization_us"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0")
+            raise ValueError(f"cluster_bond_fraction={self.cluster_bond_fraction} must be in (0, 1]")
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["h_range"], d["j_range"], d["beta_range"] = list(self.h_range), list(self.j_range), list(self.beta_range)
         return d
-
-
-_D = EmulatorSettings()
 
 
 def auto_scale_factor(h: np.ndarray, j: np.ndarray, *, h_range: Sequence[float], j_range: Sequence[float]) -> float:
@@ -504,7 +511,7 @@ def _flip(block: np.ndarray, where: np.ndarray) -> None:
 
 
 def _anneal(model: _Compiled, *, num_reads: int, betas: np.ndarray, sigma_h: float, sigma_j: float,
-            refresh: NoiseRefresh, reads_per_programming: int, batch_size: int,
+            refresh: str, reads_per_programming: int, batch_size: int,
             rng: np.random.Generator) -> np.ndarray:
     """Final states, (num_reads × n) int8 in internal order."""
     n, E = len(model.h), len(model.j)
@@ -608,7 +615,8 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             dwave_networkx graph's metadata when omitted.
         seed: seeds the stream of ``sample`` calls made without their own ``seed``; None draws
             fresh OS entropy (recorded in ``info``).
-        Other keyword arguments: the fields of :class:`EmulatorSettings`.
+        settings: keyword arguments, the fields of :class:`EmulatorSettings` (``TypeError`` for
+            any other name, ``ValueError`` for an out-of-range value).
 
     A call costs reads · sweeps · (qubits + clusters) Metropolis updates, about 10^8 per second on
     one core with the default noise model (``bench/bench_emulator.py``), 1.5-2.5x fewer with
@@ -621,37 +629,10 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         *,
         topology_type: str | None = None,
         topology_shape: Sequence[int] | None = None,
-        noise_h_sigma: float = _D.noise_h_sigma,
-        noise_j_sigma: float = _D.noise_j_sigma,
-        noise_refresh: NoiseRefresh = _D.noise_refresh,
-        reads_per_programming: int = _D.reads_per_programming,
-        h_range: tuple[float, float] = _D.h_range,
-        j_range: tuple[float, float] = _D.j_range,
-        programming_time_us: float = _D.programming_time_us,
-        programming_thermalization_us: float = _D.programming_thermalization_us,
-        readout_time_us: float = _D.readout_time_us,
-        delay_between_reads_us: float = _D.delay_between_reads_us,
-        readout_thermalization_us: float = _D.readout_thermalization_us,
-        sweeps_per_us: float = _D.sweeps_per_us,
-        min_sweeps: int = _D.min_sweeps,
-        beta_range: tuple[float, float] = _D.beta_range,
-        cluster_moves: bool = _D.cluster_moves,
-        cluster_bond_fraction: float = _D.cluster_bond_fraction,
-        batch_size: int = _D.batch_size,
         seed: int | None = None,
+        **settings,
     ) -> None:
-        self.settings = EmulatorSettings(
-            noise_h_sigma=float(noise_h_sigma), noise_j_sigma=float(noise_j_sigma), noise_refresh=noise_refresh,
-            reads_per_programming=int(reads_per_programming),
-            h_range=(float(h_range[0]), float(h_range[1])), j_range=(float(j_range[0]), float(j_range[1])),
-            programming_time_us=float(programming_time_us),
-            programming_thermalization_us=float(programming_thermalization_us),
-            readout_time_us=float(readout_time_us), delay_between_reads_us=float(delay_between_reads_us),
-            readout_thermalization_us=float(readout_thermalization_us), sweeps_per_us=float(sweeps_per_us),
-            min_sweeps=int(min_sweeps), beta_range=(float(beta_range[0]), float(beta_range[1])),
-            cluster_moves=bool(cluster_moves), cluster_bond_fraction=float(cluster_bond_fraction),
-            batch_size=int(batch_size),
-        )
+        self.settings = EmulatorSettings(**settings)
         self._nodelist = sorted(graph.nodes)
         self._edgelist = sorted(tuple(sorted(e)) for e in graph.edges)
         self._edgeset = frozenset(self._edgelist)

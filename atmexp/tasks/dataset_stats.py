@@ -17,18 +17,42 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Optional
+
 from tqdm import tqdm
 
-from atmexp.config import Config
+from atmexp.data.datasets import require_file
 from atmexp.data.trajectories import Trajectories
+from atmexp.errors import UserError
 from atmexp.instances.graph import components, conflict_graph
-from atmexp.instances.stats import Treewidth, degree_fit, treewidth, treewidth_slope
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts
-from atmexp.plots import dataset as plots
+from atmexp.tasks import TASKS
 from atmexp.tasks.common import load_dataset, progress_enabled, study_statistics
-from atmexp.tracking.run import RunRecorder
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
+
+
+@dataclass
+class DatasetStatsConfig:
+    """The study's Section III statistics at each d_max in ``max_delays``."""
+
+    name: str = "dataset_stats"
+    max_delays: list[int] = field(default_factory=lambda: [6, 9, 12, 15, 18, 24, 36, 48, 60])
+    treewidth_exact_limit: int = 16
+    workers: Optional[int] = None
+
+
+def check(cfg, root) -> None:
+    if not cfg.max_delays:
+        raise UserError("task.max_delays must list at least one d_max")
+    for d in cfg.max_delays:
+        if d < 0:
+            raise UserError(f"task.max_delays[]={d} must be >= 0")
+    require_file(root.dataset)
 
 
 def _csv(rows: list[dict]) -> str:
@@ -55,7 +79,10 @@ def _pair_for_map(traj: Trajectories, raw) -> tuple[tuple[int, int] | None, dict
     return (i, j), {i: np.unique(raw.s[sel]) - first[i], j: np.unique(raw.t[sel]) - first[j]}
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@TASKS.register("dataset_stats", schema=DatasetStatsConfig, check=check)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+    from atmexp.instances.stats import Treewidth, degree_fit, treewidth, treewidth_slope
+
     task = cfg.task
     traj, report = load_dataset(cfg.dataset)
     rec.set_tags({"dataset_path": cfg.dataset.path, "dataset_fingerprint": traj.fingerprint})
@@ -129,6 +156,8 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
 
 def _figures(out, traj, per_dmax, study, map_pair, map_points, sizes_by_dmax, degrees, alpha_fits, tw_points,
              gamma_fits) -> list[Path]:
+    from atmexp.plots import dataset as plots
+
     dm = [r["d_max"] for r in per_dmax]
     study_series = {
         "d_max": study["d_max"],

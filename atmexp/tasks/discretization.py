@@ -17,19 +17,61 @@ import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
 from tqdm import tqdm
 
 from atmexp.cache import DiskCache
-from atmexp.config import Config
+from atmexp.data.datasets import require_file
+from atmexp.errors import UserError
 from atmexp.exact import d0_max, solve_delays, unbounded_optimum
 from atmexp.instances.graph import components
 from atmexp.metrics.aggregate import to_csv
-from atmexp.plots.exact import d0max_heatmap, delay_counts_vs_step, delay_vs_step
 from atmexp.qubo.model import DelayGrid
+from atmexp.tasks import TASKS
 from atmexp.tasks.common import dataset_conflicts, make_instance, progress_enabled
-from atmexp.tracking.run import RunRecorder
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
+
+PARTS: tuple[str, ...] = ("grid", "d0max", "i60")
+
+
+@dataclass
+class DiscretizationTaskConfig:
+    """The study's discretisation study (Figs. 8–10) with exact optima; ``parts`` ⊆ grid, d0max, i60.
+
+    grid: minimum total delay of the configured instance for every Δ_d in ``delay_steps`` that
+    divides a d_max in ``max_delays``; d0max: tdc_min and d0_max of every non-trivial component at
+    d_max = ``d0max_instances_max_delay``; i60: every component at d_max = ``i60_max_delay`` for
+    Δ_d in ``i60_delay_steps``. Exact solves run over ``workers`` processes, ``timeout_s`` each.
+    """
+
+    name: str = "discretization"
+    parts: list[str] = field(default_factory=lambda: list(PARTS))
+    delay_steps: list[int] = field(default_factory=lambda: [1, 2, 3, 6, 9, 18])
+    max_delays: list[int] = field(default_factory=lambda: [3, 6, 9, 12, 18, 24, 36])
+    d0max_instances_max_delay: int = 18
+    i60_max_delay: int = 60
+    i60_delay_steps: list[int] = field(default_factory=lambda: [1, 4, 12, 20, 30, 60])
+    workers: int = 2
+    timeout_s: float = 600.0
+
+
+def check(cfg, root) -> None:
+    for part in cfg.parts:
+        if part not in PARTS:
+            raise UserError(f"task.parts[]={part!r} is not allowed; allowed values: {', '.join(PARTS)}")
+    for step in cfg.i60_delay_steps:
+        if step < 1 or cfg.i60_max_delay % step:
+            raise UserError(f"task.i60_delay_steps: {step} does not divide task.i60_max_delay={cfg.i60_max_delay}")
+    if cfg.workers < 1:
+        raise UserError(f"task.workers={cfg.workers} must be >= 1")
+    if {"d0max", "i60"} & set(cfg.parts):
+        require_file(root.dataset)
 
 ICM_LIMIT_FLIGHTS = 12
 
@@ -57,13 +99,14 @@ def _map(fn, jobs: list, *, workers: int, desc: str) -> list:
         return list(tqdm(pool.map(fn, jobs), **bar))
 
 
-def _nontrivial(cfg: Config, d_max: int, cache: DiskCache):
+def _nontrivial(cfg, d_max: int, cache: DiskCache):
     num_flights, conflicts = dataset_conflicts(cfg.dataset, d_max, cache=cache)
     return [c.instance for c in components(conflicts, num_flights=num_flights, name_prefix=f"{cfg.dataset.name}_")
             if not c.trivial]
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@TASKS.register("discretization", schema=DiscretizationTaskConfig, check=check)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     task = cfg.task
     cache = DiskCache(cfg.cache_dir)
     values: dict[str, float] = {}
@@ -80,6 +123,8 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
 
 
 def _grid_part(cfg, rec, out, cache) -> dict[str, float]:
+    from atmexp.plots.exact import delay_vs_step
+
     task = cfg.task
     instance = make_instance(cfg.instance, cfg.dataset, cache)
     rec.log_json(instance.to_dict(), "instance.json")
@@ -104,6 +149,8 @@ def _grid_part(cfg, rec, out, cache) -> dict[str, float]:
 
 
 def _d0max_part(cfg, rec, out, cache) -> dict[str, float]:
+    from atmexp.plots.exact import d0max_heatmap
+
     task = cfg.task
     insts = _nontrivial(cfg, task.d0max_instances_max_delay, cache)
     rows = _map(_continuous, [(i, task.timeout_s) for i in insts], workers=task.workers, desc="d0_max")
@@ -120,6 +167,8 @@ def _d0max_part(cfg, rec, out, cache) -> dict[str, float]:
 
 
 def _i60_part(cfg, rec, out, cache) -> dict[str, float]:
+    from atmexp.plots.exact import delay_counts_vs_step
+
     task = cfg.task
     insts = _nontrivial(cfg, task.i60_max_delay, cache)
     jobs = [(i, s, task.i60_max_delay, task.timeout_s) for i in insts for s in task.i60_delay_steps]

@@ -8,24 +8,37 @@ average over the embeddings found), plus every try's size, time and outcome in `
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from atmexp.cache import DiskCache
-from atmexp.config import Config
-from atmexp.qubo import c_max
+from atmexp.tasks import TASKS
 from atmexp.tasks.common import make_embedding, make_instance, make_qubo, make_target_for
-from atmexp.tracking.run import RunRecorder
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@dataclass
+class EmbedConfig:
+    """Instance → QUBO → embedding only; logs qubit counts over every embedding try."""
+
+    name: str = "embed"
+
+
+@TASKS.register("embed", schema=EmbedConfig)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+    from atmexp.tasks.pipeline import qubo_size
+
     cache = DiskCache(cfg.cache_dir)
     emb_cfg = cfg.embedding
     instance = make_instance(cfg.instance, cfg.dataset, cache)
     qubo, _ = make_qubo(instance, cfg, cache)
-    target = make_target_for(emb_cfg, None)
+    target = make_target_for(emb_cfg)
     embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
     rec.log_json(instance.to_dict(), "instance.json")
     rec.log_json(embedding.to_dict(), "embedding.json")
@@ -34,8 +47,7 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
         "num_flights": instance.num_flights,
         "num_conflicts": instance.num_conflicts,
         "instance_trivial": float(instance.is_trivial),
-        "logical_qubits": qubo.num_logical_qubits,
-        "c_max_logical": c_max(qubo.bqm),
+        **qubo_size(qubo),
         "embedding_tries": len(embedding.tries),
         "embedding_tries_failed": int(len(embedding.tries) - len(sizes)),
         "embedded": float(embedding.ok),
@@ -49,7 +61,7 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
             physical_qubits_std=float(sizes.std()),
         )
     rec.set_tags({"embedding_status": embedding.status, "embedding_cache": "hit" if hit else "miss",
-                  "target": target.name, "instance_name": instance.name})
+                  "target": target.name, "instance_name": instance.name, "encoding": qubo.encoding.name})
     rec.log_metrics(values)
     log.info("%s on %s: %s, %d logical → %s physical qubits", instance.name, target.name, embedding.status,
              qubo.num_logical_qubits, embedding.physical_qubits if embedding.ok else "n/a")

@@ -9,20 +9,40 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from atmexp.config import Config
-from atmexp.data.synthetic import SyntheticDayParams, generate_day
-from atmexp.data.trajdata import write_trajdata
+from omegaconf import MISSING, OmegaConf
+
+from atmexp.data.datasets import file_sha256
 from atmexp.errors import UserError
-from atmexp.tasks.common import file_sha256
-from atmexp.tracking.run import RunRecorder
+from atmexp.tasks import TASKS
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@dataclass
+class GenerateDayConfig:
+    """Regenerate the synthetic day (``dataset.generator``) and write it to ``output``."""
+
+    name: str = "generate_day"
+    output: str = MISSING
+
+
+def check(cfg, root) -> None:
+    if OmegaConf.is_missing(cfg, "output"):
+        raise UserError("task.output is required: give task.output=/path/to/day.trajdata.gz")
+
+
+@TASKS.register("generate_day", schema=GenerateDayConfig, check=check)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+    from atmexp.data.synthetic import SyntheticDayParams, generate_day
+    from atmexp.data.trajdata import write_trajdata
+
     gen = getattr(cfg.dataset, "generator", None)
     if gen is None:
         raise UserError("task=generate_day needs dataset=synthetic_nat (its dataset.generator settings)")

@@ -17,10 +17,17 @@ import tempfile
 from datetime import datetime, timezone
 from pathlib import Path
 
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from omegaconf import MISSING
+
 from atmexp.atomic import atomic_path
-from atmexp.config import Config, config_dir
-from atmexp.tracking.run import RunRecorder
-from atmexp.tracking.sweep import latest_parent_runs
+from atmexp.paths import config_dir
+from atmexp.tasks import TASKS
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
 
@@ -61,6 +68,8 @@ def experiment_names() -> list[str]:
 
 
 def build_report(uri: str, names: list[str], *, workdir: Path) -> str:
+    from atmexp.tracking.sweep import latest_parent_runs
+
     parents = latest_parent_runs(uri, names)
     parts = [f"<!doctype html><html><head><meta charset=utf-8><title>atmexp report</title><style>{STYLE}</style>"
              "</head><body><h1>atmexp: the study, experiment by experiment</h1>",
@@ -93,7 +102,18 @@ def build_report(uri: str, names: list[str], *, workdir: Path) -> str:
     return "\n".join(parts)
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@dataclass
+class ReportConfig:
+    """One HTML page from the latest parent run of each experiment (all of conf/experiment/ when
+    ``experiments`` is empty), written to ``output`` and logged as an artifact."""
+
+    name: str = "report"
+    experiments: list[str] = field(default_factory=list)
+    output: str = MISSING
+
+
+@TASKS.register("report", schema=ReportConfig)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     names = list(cfg.task.experiments) or experiment_names()
     with tempfile.TemporaryDirectory(prefix="atmexp-report-") as tmp:
         page = build_report(cfg.tracking.uri, names, workdir=Path(tmp))

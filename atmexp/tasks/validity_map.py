@@ -11,17 +11,40 @@ from __future__ import annotations
 
 import logging
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Optional
 
 from atmexp.cache import DiskCache
-from atmexp.config import Config
-from atmexp.exact.penalty_strategies import MapSettings, cached_validity_map
-from atmexp.plots.exact import validity_map_figure
+from atmexp.errors import UserError
 from atmexp.qubo.model import DelayGrid, PenaltyWeights
-from atmexp.tasks.common import make_instance, progress_enabled
-from atmexp.tracking.run import RunRecorder
+from atmexp.qubo.penalties.from_map import MapSettings, cached_validity_map
+from atmexp.tasks import TASKS
+from atmexp.tasks.common import make_encoding, make_instance, progress_enabled
+
+if TYPE_CHECKING:
+    from atmexp.tracking.run import RunRecorder
 
 log = logging.getLogger(__name__)
+
+
+@dataclass
+class ValidityMapConfig:
+    """Validity of (λ_encoding, λ_conflict) over ``penalty.map_lambdas`` per Δ_d in ``delay_steps``
+    (empty: ``discretization.delay_step``), in parallel over ``workers`` processes."""
+
+    name: str = "validity_map"
+    delay_steps: list[int] = field(default_factory=list)
+    workers: int = 2
+    timeout_s: Optional[float] = 600.0
+
+
+def check(cfg, root) -> None:
+    for step in cfg.delay_steps:
+        if step < 1 or root.discretization.max_delay % step:
+            raise UserError(f"task.delay_steps: {step} does not divide discretization.max_delay={root.discretization.max_delay}")
+    if cfg.workers < 1:
+        raise UserError(f"task.workers={cfg.workers} must be >= 1")
 
 
 def _map_json(vm) -> dict:
@@ -44,9 +67,13 @@ def _map_json(vm) -> dict:
     }
 
 
-def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
+@TASKS.register("validity_map", schema=ValidityMapConfig, check=check)
+def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+    from atmexp.plots.exact import validity_map_figure
+
     cache = DiskCache(cfg.cache_dir)
     task, pen = cfg.task, cfg.penalty
+    encoding = make_encoding(cfg)
     instance = make_instance(cfg.instance, cfg.dataset, cache)
     rec.log_json(instance.to_dict(), "instance.json")
     steps = list(task.delay_steps) or [cfg.discretization.delay_step]
@@ -57,7 +84,8 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="atmexp-validity-") as tmp:
         for step in steps:
             grid = DelayGrid(delay_step=step, max_delay=cfg.discretization.max_delay)
-            vm = cached_validity_map(instance, grid=grid, delay_weight=pen.delay, delay_scale=pen.delay_scale,
+            vm = cached_validity_map(instance, grid=grid, encoding=encoding, delay_weight=pen.delay,
+                                     delay_scale=pen.delay_scale,
                                      settings=settings, cache=cache, progress=progress_enabled())
             quantum = pen.delay * step / PenaltyWeights(delay_scale=pen.delay_scale).delay_unit(grid)
             sfx = f"_dd{step}"
@@ -76,12 +104,12 @@ def run(cfg: Config, rec: RunRecorder) -> dict[str, float]:
                 values.update(row)
             rec.log_json(_map_json(vm), f"validity_map{sfx}.json")
             png = validity_map_figure(vm, Path(tmp) / f"validity_map{sfx}.png",
-                                      title=f"{instance.name}: N_f={instance.num_flights}, N_c={instance.num_conflicts}, "
-                                            f"Δ_d={step}, d_max={grid.max_delay}")
+                                      title=f"{instance.name} ({encoding.name}): N_f={instance.num_flights}, "
+                                            f"N_c={instance.num_conflicts}, Δ_d={step}, d_max={grid.max_delay}")
             rec.log_file(png, "figures")
             log.info("Δ_d=%d: %s, switches (λ_e, λ_c) = (%s, %s), box-shaped %s", step, vm.status,
                      vm.switch_encoding, vm.switch_conflict, vm.box_shaped)
     rec.set_tags({"thresholds_on_step_multiples": str(all(on_multiples)).lower() if on_multiples else "n/a",
-                  "instance_name": instance.name})
+                  "instance_name": instance.name, "encoding": encoding.name})
     rec.log_metrics(values)
     return values

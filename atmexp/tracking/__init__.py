@@ -1,6 +1,5 @@
-"""MLflow runs: the store, one run's recorder, sweeps as parent runs, provenance tags."""
+"""MLflow runs: the store, one run's recorder, sweeps as parent runs, provenance tags.
 
-from atmexp.tracking.run import RunRecorder, flatten
-from atmexp.tracking.store import open_experiment
-
-__all__ = ["RunRecorder", "flatten", "open_experiment"]
+The only package that talks to MLflow; its modules are imported where they are used, so that a
+command that records nothing (``atmexp --help``, a config error) does not load MLflow.
+"""

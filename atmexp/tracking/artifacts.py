@@ -29,7 +29,7 @@ def fetch_run(uri: str, run_id: str, names: list[str], *, dest: str | None = Non
     try:
         run = retry(client.get_run, run_id)
     except MlflowException:
-        raise UserError(f"solver.run_id={run_id!r}: no such run in {uri}") from None
+        raise UserError(f"task.run_id={run_id!r}: no such run in {uri}") from None
     present = {a.path for a in retry(client.list_artifacts, run_id)}
     dest = dest or tempfile.mkdtemp(prefix=f"atmexp-replay-{run_id[:8]}-")
     files = {n: Path(retry(client.download_artifacts, run_id, n, dest)) for n in names if n in present}

@@ -7,18 +7,5 @@
 # chain_break: minimize_energy | majority_vote | discard
 # cache: reuse an embedding computed before for the same (QUBO structure, target, settings, seed)
 defaults:
-  - clique_schema
+  - /schema.embedding.clique
 strategy: clique
-target: chimera_c16
-tries: 5
-timeout_s: 60.0
-seed: 0
-path: null
-target_yield: null
-faulty_qubits: []
-target_seed: 0
-properties_file: null
-chain_strength: 1.0
-chain_strength_mode: absolute
-chain_break: minimize_energy
-cache: true

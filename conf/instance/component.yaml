@@ -6,12 +6,7 @@
 #   atmexp instance=component instance.max_delay=18 instance.index=40
 #   atmexp -m instance.rank=range(0,10) instance.max_flights=7 instance.max_conflicts=9
 defaults:
-  - component_schema
+  - /schema.instance.component
 kind: component
-max_delay: 18
-index: null
-rank: null
-max_flights: null
-max_conflicts: null
 num_flights: 8
 num_conflicts: 12

@@ -1,7 +1,6 @@
 # An instance file: the study's HDF5 layout (group Instance or atm-instance), or atmexp JSON.
-# Usage: atmexp instance=file instance.path=/path/to/instance.h5
+# Usage: atmexp instance=file instance.path=/path/to/instance.h5   (instance.format: auto | hdf5 | json)
 defaults:
-  - file_schema
+  - /schema.instance.file
 kind: file
 path: ???
-format: auto

@@ -1,11 +1,5 @@
 # A seeded random instance (flights, conflicts, conflict time windows and spreads).
+#   atmexp instance=random instance.num_flights=6 instance.num_conflicts=9 instance.seed=3
 defaults:
-  - random_schema
+  - /schema.instance.random
 kind: random
-num_flights: 8
-num_conflicts: 12
-time_window: 12
-max_spread: 6
-parallel_fraction: 0.3
-connected: true
-seed: 0

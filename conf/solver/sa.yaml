@@ -1,8 +1,4 @@
-# Simulated annealing (dwave-samplers) on the logical QUBO.
+# Simulated annealing (dwave-samplers) on the logical QUBO: solver.num_reads, solver.num_sweeps, solver.seed.
 defaults:
-  - sa_schema
+  - /schema.solver.sa
 name: sa
-num_reads: 1000
-anneal_time_us: 20.0
-seed: 0
-num_sweeps: 1000

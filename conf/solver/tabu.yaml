@@ -1,8 +1,4 @@
-# Tabu search (dwave-samplers) on the logical QUBO; timeout_ms per read.
+# Tabu search (dwave-samplers) on the logical QUBO; solver.timeout_ms per read.
 defaults:
-  - tabu_schema
+  - /schema.solver.tabu
 name: tabu
-num_reads: 100
-anneal_time_us: 20.0
-seed: 0
-timeout_ms: 20

@@ -1,8 +1,5 @@
 # The study's Section III (Figs. 1-7) for the configured dataset, logged to MLflow.
-#   atmexp task=dataset_stats [dataset=trajdata dataset.path=...]
+#   atmexp task=dataset_stats [dataset=trajdata dataset.path=...] [task.max_delays=[18,60]]
 defaults:
-  - dataset_stats_schema
+  - /schema.task.dataset_stats
 name: dataset_stats
-max_delays: [6, 9, 12, 15, 18, 24, 36, 48, 60]
-treewidth_exact_limit: 16
-workers: null

@@ -1,0 +1,63 @@
+"""The ``penalty`` config group: which (λ_encoding, λ_conflict) a run uses, one module per strategy.
+
+- ``unit``: the weights as configured (the study's choice is λ = 1);
+- ``certified``: the smallest weights the encoding's sufficient bound proves valid, E* plus a
+  margin (:func:`~atmexp.exact.validity.certified_weights`);
+- ``from_map``: the smallest valid weights the instance's validity map found in its encoding.
+
+A strategy is a function ``(instance, grid=, encoding=, configured=, cfg=, cache=) → (weights,
+notes)`` registered in :data:`PENALTY_STRATEGIES`; ``notes`` are tags saying what decided the
+weights. Adding one is one module in this package and one YAML file ``conf/penalty/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from atmexp.errors import UserError
+from atmexp.qubo.model import DELAY_SCALES
+from atmexp.registry import Registry
+
+PENALTY_STRATEGIES = Registry("penalty strategy", key="penalty.strategy", packages=("atmexp.qubo.penalties",))
+
+
+@dataclass
+class PenaltyConfig:
+    """f = λ_delay·f_delay + λ_encoding·f_encoding + λ_conflict·f_conflict (MODEL.md §4).
+
+    ``strategy``: unit (``encoding``/``conflict`` as given) | certified (smallest weights the
+    encoding's sufficient bound proves valid, plus ``margin`` of one delay step's energy) | from_map
+    (smallest valid weights of the instance's validity map over ``map_lambdas`` on both axes).
+    ``delay_scale``: normalized (f_delay divided by d_max, as the study's code) | minutes.
+    """
+
+    strategy: str = "unit"
+    encoding: float = 1.0
+    conflict: float = 1.0
+    delay: float = 1.0
+    delay_scale: str = "normalized"
+    margin: float = 0.01
+    map_lambdas: list[float] = field(default_factory=lambda: [round(0.125 * k, 3) for k in range(1, 21)])
+    map_refine_steps: int = 6
+
+
+def check(cfg, root) -> None:
+    """Weights > 0, a known delay scale, and strictly increasing map λs."""
+    if cfg.delay_scale not in DELAY_SCALES:
+        raise UserError(f"penalty.delay_scale={cfg.delay_scale!r} is not allowed; allowed values: {', '.join(DELAY_SCALES)}")
+    for key in ("encoding", "conflict", "delay", "margin"):
+        if not cfg[key] > 0:
+            raise UserError(f"penalty.{key}={cfg[key]} must be > 0")
+    lams = list(cfg.map_lambdas)
+    if not lams or any(v <= 0 for v in lams) or lams != sorted(set(lams)):
+        raise UserError(f"penalty.map_lambdas={lams} must be positive and strictly increasing")
+
+
+def resolve_weights(instance, *, grid, encoding, cfg, cache=None):
+    """(weights to use, what decided them) for the strategy ``cfg.strategy``."""
+    from atmexp.qubo.model import PenaltyWeights
+
+    configured = PenaltyWeights(encoding=cfg.encoding, conflict=cfg.conflict, delay=cfg.delay,
+                                delay_scale=cfg.delay_scale)
+    strategy = PENALTY_STRATEGIES.get(cfg.strategy)
+    return strategy(instance, grid=grid, encoding=encoding, configured=configured, cfg=cfg, cache=cache)

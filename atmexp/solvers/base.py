@@ -1,0 +1,96 @@
+"""The ``solver`` config group: one :class:`Solver` subclass per option, registered in :data:`SOLVERS`.
+
+A solver is a dimod sampler plus what a run needs to know about it: what produced the samples
+(``device_kind``: ``classical`` for a heuristic on the logical QUBO, ``simulated`` for a classical
+stand-in for the QPU on the embedded problem, ``qpu`` for a real D-Wave solver), whether it samples
+the embedded problem on a hardware graph (``embedded``), and whether its time per read is an anneal
+time (``annealer``: the QPU and its emulator, the study's T99 basis) or measured wall time.
+
+Adding a solver is one module in this package (a subclass registered with ``@SOLVERS.register``,
+with its config dataclass as ``Config``) and one YAML file ``conf/solver/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+from atmexp.errors import UserError
+from atmexp.registry import Registry
+
+if TYPE_CHECKING:
+    import dimod
+
+    from atmexp.embedding.targets import Target
+
+SOLVERS = Registry("solver", key="solver.name", packages=("atmexp.solvers",))
+DEVICE_KINDS: tuple[str, ...] = ("classical", "simulated", "qpu")
+
+
+@dataclass
+class SolverConfig:
+    """``num_reads`` reads seeded by ``seed``; ``anneal_time_us`` is the per-read anneal time
+    T_anneal behind T99 (annealers only)."""
+
+    name: str = "sa"
+    num_reads: int = 1000
+    anneal_time_us: float = 20.0
+    seed: int = 0
+
+
+@dataclass
+class EmbeddedSolverConfig(SolverConfig):
+    """``num_gauges`` spin-reversal gauges (dwave-preprocessing), each of num_reads/num_gauges reads."""
+
+    num_gauges: int = 0
+
+
+class Solver:
+    """One configured sampler. Subclasses set the class attributes and :meth:`sampler`."""
+
+    name: ClassVar[str]
+    Config: ClassVar[type] = SolverConfig
+    device_kind: ClassVar[str] = "classical"
+    embedded: ClassVar[bool] = False
+    annealer: ClassVar[bool] = False
+
+    def __init__(self, cfg) -> None:
+        self.cfg = cfg
+
+    @classmethod
+    def check(cls, cfg, root) -> None:
+        """Rules types cannot state; raise :class:`UserError` naming the key."""
+        if cfg.num_reads < 1:
+            raise UserError(f"solver.num_reads={cfg.num_reads} must be >= 1")
+        if not cfg.anneal_time_us > 0:
+            raise UserError(f"solver.anneal_time_us={cfg.anneal_time_us} must be > 0")
+        gauges = getattr(cfg, "num_gauges", 0)
+        if gauges < 0:
+            raise UserError(f"solver.num_gauges={gauges} must be >= 0")
+        if gauges and cfg.num_reads % gauges:
+            raise UserError(f"solver.num_gauges={gauges} must divide solver.num_reads={cfg.num_reads}")
+
+    @classmethod
+    def preflight(cls, cfg) -> None:
+        """Called before a task that samples does any work (a QPU checks its credentials)."""
+
+    def open(self) -> "Target | None":
+        """Connect, before any work; a real device returns its working graph to embed on."""
+        return None
+
+    def sampler(self, target: "Target | None") -> "dimod.Sampler":
+        """The dimod sampler: on the logical QUBO, or (``embedded``) the structured child on ``target``."""
+        raise NotImplementedError
+
+    def parameters(self) -> dict:
+        """Keyword arguments of ``sample`` besides ``num_reads`` (and ``seed`` for logical samplers)."""
+        return {}
+
+
+def positive(key: str, value: float, *, low: float | None = None) -> None:
+    """``value`` > 0 (or ≥ ``low``), else a one-line :class:`UserError` naming ``key``."""
+    if low is None:
+        if not value > 0:
+            raise UserError(f"{key}={value} must be > 0")
+    elif value < low:
+        raise UserError(f"{key}={value} must be >= {low}")
