@@ -26,7 +26,6 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from atmexp.data.datasets import DATASETS
 from atmexp.embedding.strategies import EMBEDDING_STRATEGIES, EmbeddingConfig
 from atmexp.errors import UserError
-from atmexp.fingerprint import NON_RESULT_KEYS, job_fingerprint  # noqa: F401  (re-exported)
 from atmexp.instances.sources import INSTANCE_KINDS
 from atmexp.metrics import config as metrics_config
 from atmexp.paths import config_dir, project_root  # noqa: F401  (re-exported)

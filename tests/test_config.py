@@ -16,6 +16,11 @@ GROUPS = ["task", "dataset", "instance", "discretization", "encoding", "penalty"
           "tracking"]
 
 
+def yaml_options(group: str) -> str:
+    """A group's options as the YAML files name them, sorted (the registries must list the same)."""
+    return ", ".join(sorted(p.stem for p in (Path(config_dir()) / group).glob("*.yaml")))
+
+
 def options():
     for group in GROUPS:
         for yaml in sorted((Path(config_dir()) / group).glob("*.yaml")):
@@ -77,13 +82,13 @@ def test_wrong_type_fails_at_composition(compose_cfg):
     [
         (["discretization.delay_step=5", "discretization.max_delay=18"], "delay_step", "1, 2, 3, 6, 9, 18"),
         (["solver.num_reads=0"], "solver.num_reads", ">= 1"),
-        (["solver.name=qbsolv"], "solver.name", "dwave_qpu, embedded_sa, qpu_emulator, sa, steepest_descent, tabu"),
-        (["encoding.name=unary"], "encoding.name", "binary, domain_wall, one_hot"),
-        (["task.name=sweep"], "task.name", "dataset_stats, discretization, embed, generate_day, pipeline, replay, report"),
+        (["solver.name=qbsolv"], "solver.name", yaml_options("solver")),
+        (["encoding.name=unary"], "encoding.name", yaml_options("encoding")),
+        (["task.name=sweep"], "task.name", yaml_options("task")),
         (["solver.noise_refresh=often"], "solver.noise_refresh", "programming, read, call"),
         (["solver.beta_range=[8.0,0.1]"], "solver.beta_range", "0 < start <= end"),
-        (["penalty.strategy=smallest"], "penalty.strategy", "certified, from_map, unit"),
-        (["embedding.strategy=exact"], "embedding.strategy", "clique, fixed, minorminer"),
+        (["penalty.strategy=smallest"], "penalty.strategy", yaml_options("penalty")),
+        (["embedding.strategy=exact"], "embedding.strategy", yaml_options("embedding")),
         (["solver=sa", "solver.name=tabu"], "solver.name", "solver=tabu"),
         (["task=pipeline", "task.compare_targets=[chimera_c99]"], "task.compare_targets", "zephyr_z15"),
         (["solver=qpu_emulator", "solver.num_gauges=3"], "solver.num_gauges", "divide"),
@@ -141,13 +146,14 @@ def test_schemas_are_not_options_in_help_or_errors(cli):
     listing = res.stdout.split("== Config groups")[1].split("== Config (")[0]
     assert "schema" not in listing
     groups = dict(line.split(": ", 1) for line in listing.splitlines()[1:] if ": " in line)
-    assert groups["solver"] == "dwave_qpu, embedded_sa, qpu_emulator, sa, steepest_descent, tabu"
+    for group in GROUPS:
+        assert groups[group] == yaml_options(group), group
     assert groups["encoding"] == "binary, domain_wall, one_hot"
     assert "replay" in groups["task"] and "encodings_compare" in groups["experiment"]
     bad = cli("solver=qbsolv")
     assert bad.returncode != 0
     offered = bad.stderr.split("Available options in 'solver':")[1].split("Config search path")[0].split()
-    assert offered == ["dwave_qpu", "embedded_sa", "qpu_emulator", "sa", "steepest_descent", "tabu"]
+    assert offered == yaml_options("solver").split(", ")
 
 
 def test_emulator_settings_have_one_source(compose_cfg):

@@ -152,7 +152,7 @@ def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     assert "figures/encodings_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
     table = list(csv.DictReader(io.StringIO(
         Path(client.download_artifacts(parent.info.run_id, "encodings_table.csv", str(cli.tmp))).read_text())))
-    assert [row["encoding"] for row in table] == ["one_hot", "domain_wall", "binary"]
+    assert [row["encoding"] for row in table] == ["one_hot", "binary", "domain_wall"]  # the baseline first
     by = {row["encoding"]: row for row in table}
     logical = {e: sorted(k.data.metrics["logical_qubits"] for k in kids if k.data.tags["encoding"] == e) for e in by}
     assert float(by["domain_wall"]["logical_qubits_median"]) == pytest.approx(np.median(logical["domain_wall"]))

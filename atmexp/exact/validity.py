@@ -200,7 +200,9 @@ class ValidityMap:
     the grid and the refined boundary; by monotonicity it is on the line λ_conflict = max) and
     ``threshold_encoding_invalid`` the largest invalid λ_encoding on that line, so the switch lies
     between; ``switch_encoding`` is that switch exactly when found (valid iff λ_encoding >
-    switch_encoding on that line). Likewise for conflict, on the line λ_encoding = max.
+    switch_encoding on that line). Likewise for conflict, on the line λ_encoding = max. The
+    monotonicity these statements rest on holds along the encoding's monotone axes only (both in
+    one-hot and binary, λ_encoding in domain wall); along another axis no exact switch is claimed.
     """
 
     status: str

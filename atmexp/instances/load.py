@@ -22,15 +22,22 @@ def detect_format(path: Path) -> str:
     raise UserError(f"{path}: not an instance file; instance.format: auto detects hdf5 (study layout) or json")
 
 
+def _read_hdf5(path: Path) -> Instance:
+    from atmexp.instances.hdf5 import read_instance_hdf5
+
+    instance, _delays = read_instance_hdf5(path)
+    return instance
+
+
+READERS = {"hdf5": _read_hdf5, "json": read_instance_json}
+#: ``instance.format``: auto (by content) or one of the readers.
+FILE_FORMATS: tuple[str, ...] = ("auto", *READERS)
+
+
 def load_instance(path: str | Path, *, format: str = "auto") -> Instance:
-    """The instance in ``path``; ``format`` is auto | hdf5 | json."""
+    """The instance in ``path``; ``format`` is one of :data:`FILE_FORMATS`."""
     path = Path(path)
     fmt = detect_format(path) if format == "auto" else format
-    if fmt == "hdf5":
-        from atmexp.instances.hdf5 import read_instance_hdf5
-
-        instance, _delays = read_instance_hdf5(path)
-        return instance
-    if fmt == "json":
-        return read_instance_json(path)
-    raise UserError(f"instance.format={format!r} is not allowed; allowed values: auto, hdf5, json")
+    if fmt not in READERS:
+        raise UserError(f"instance.format={format!r} is not allowed; allowed values: {', '.join(FILE_FORMATS)}")
+    return READERS[fmt](path)

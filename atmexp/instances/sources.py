@@ -23,7 +23,6 @@ from atmexp.registry import Registry
 log = logging.getLogger(__name__)
 
 INSTANCE_KINDS = Registry("instance kind", key="instance.kind")
-FILE_FORMATS: tuple[str, ...] = ("auto", "hdf5", "json")
 
 
 def _at_least(key: str, value, low) -> None:
@@ -93,6 +92,8 @@ class FileSource:
 
     @staticmethod
     def check(cfg, root) -> None:
+        from atmexp.instances.load import FILE_FORMATS
+
         if OmegaConf.is_missing(cfg, "path"):
             raise UserError("instance.path is required: give instance.path=/path/to/instance.h5 (or .json)")
         if cfg.format not in FILE_FORMATS:

@@ -452,75 +452,116 @@ def table2_dw2000q(rows, groups, *, study, options, fetch, out) -> FigureResult:
 
 # ----------------------------------------------------------------------------- encodings (appendix)
 
-ENCODING_STYLE = {"one_hot": ("C0", "o"), "domain_wall": ("C1", "s"), "binary": ("C2", "^")}
-COMPARE_TARGETS = ("chimera_c16", "pegasus_p16", "zephyr_z15")
+MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
-def _encodings_table(rows) -> list[dict]:
-    """Per (Δ_d, encoding): medians over the instances, and the physical-qubit ratio to one-hot on
-    the instances both embedded."""
+def _encodings(rows, baseline: str) -> list[str]:
+    """The encodings in the rows, the baseline first."""
+    names = sorted({str(r.get("encoding.name")) for r in rows})
+    return sorted(names, key=lambda n: (n != baseline, n))
+
+
+SAMPLED = ("success_probability", "t99_us")
+
+
+def _median(rows, key) -> float:
+    vals = [v for v in (_f(r, key) for r in rows) if np.isfinite(v)]
+    return float(np.median(vals)) if vals else np.nan
+
+
+def _scored(rows) -> list[dict]:
+    """Rows whose p is measured against a feasible optimum (an infeasible grid's exact QUBO minimum
+    breaks a constraint, so reaching it is not a success worth comparing)."""
+    return [r for r in rows if np.isfinite(_f(r, "optimal_total_delay")) and np.isfinite(_f(r, "success_probability"))]
+
+
+def _encodings_table(rows, *, targets, baseline, large: int) -> list[dict]:
+    """Per (Δ_d, encoding): medians over the instances, p and T99 over those with a feasible
+    optimum, the same for instances of at least ``large`` flights (``*_large``), and the
+    physical-qubit ratio to the baseline encoding on the instances both embedded on the first
+    target."""
     keys = ["logical_qubits", "ancilla_qubits", "logical_couplers", "c_max_logical"]
-    for t in COMPARE_TARGETS:
+    for t in targets:
         keys += [f"physical_qubits_{t}", f"max_chain_length_{t}", f"c_max_{t}"]
-    keys += ["success_probability", "t99_us"]
-    onehot = {(r.get("instance_fingerprint"), r.get("discretization.delay_step")): r for r in rows
-              if r.get("encoding.name") == "one_hot"}
+    first = f"physical_qubits_{targets[0]}"
+    base = {(r.get("instance_fingerprint"), r.get("discretization.delay_step")): r for r in rows
+            if r.get("encoding.name") == baseline}
+    order = _encodings(rows, baseline)
     out = []
-    for (step, enc), sel in sorted(_split(rows, "discretization.delay_step", "encoding.name").items(),
-                                    key=lambda kv: (_f({"v": kv[0][0]}, "v"), list(ENCODING_STYLE).index(kv[0][1])
-                                                    if kv[0][1] in ENCODING_STYLE else 9)):
-        entry = {"delay_step": int(_f({"v": step}, "v")), "encoding": enc, "instances": len(sel)}
-        for t in COMPARE_TARGETS:
-            entry[f"embedded_{t}"] = sum(_f(r, f"embedded_{t}", 0.0) > 0 for r in sel)
-        for k in keys:
-            vals = [_f(r, k) for r in sel]
-            vals = [v for v in vals if np.isfinite(v)]
-            entry[f"{k}_median"] = float(np.median(vals)) if vals else np.nan
-        ratios = []
-        for r in sel:
-            base = onehot.get((r.get("instance_fingerprint"), r.get("discretization.delay_step")))
-            a, b = _f(r, "physical_qubits_chimera_c16"), _f(base or {}, "physical_qubits_chimera_c16")
-            if np.isfinite(a) and np.isfinite(b) and b > 0:
-                ratios.append(a / b)
-        entry["physical_qubits_chimera_c16_vs_one_hot_median"] = float(np.median(ratios)) if ratios else np.nan
-        out.append(entry)
+    for step in sorted({int(_f(r, "discretization.delay_step")) for r in rows}):
+        for enc in order:
+            sel = [r for r in rows if int(_f(r, "discretization.delay_step")) == step and r.get("encoding.name") == enc]
+            if not sel:
+                continue
+            scored = _scored(sel)
+            big = [r for r in sel if _f(r, "num_flights") >= large]
+            entry = {"delay_step": step, "encoding": enc, "instances": len(sel),
+                     "instances_large": len(big), "p_measured": len(scored),
+                     "p_positive": sum(_f(r, "success_probability") > 0 for r in scored)}
+            for t in targets:
+                entry[f"embedded_{t}"] = sum(_f(r, f"embedded_{t}", 0.0) > 0 for r in sel)
+            for k in keys:
+                entry[f"{k}_median"] = _median(sel, k)
+            for k in SAMPLED:
+                entry[f"{k}_median"] = _median(scored, k)
+            entry[f"{first}_median_large"] = _median(big, first)
+            for k in SAMPLED:
+                entry[f"{k}_median_large"] = _median(_scored(big), k)
+            ratios = []
+            for r in sel:
+                b = base.get((r.get("instance_fingerprint"), r.get("discretization.delay_step")), {})
+                x, y = _f(r, first), _f(b, first)
+                if np.isfinite(x) and np.isfinite(y) and y > 0:
+                    ratios.append(x / y)
+            entry[f"{first}_vs_{baseline}_median"] = float(np.median(ratios)) if ratios else np.nan
+            out.append(entry)
     return out
 
 
 def encodings_compare(rows, groups, *, study, options, fetch, out) -> FigureResult:
-    """Per Δ_d (rows of panels), against N_f: logical and physical qubits, the embedded C_max and p,
-    medians over instances with 35–65 % bands, one colour per encoding."""
-    panels = [("logical_qubits", "logical qubits"), ("physical_qubits_chimera_c16", "physical qubits, C16"),
-              ("physical_qubits_zephyr_z15", "physical qubits, Z15"), ("c_max_chimera_c16", "$C_{max}$ embedded, C16"),
-              ("success_probability", "p (emulator, C16)")]
+    """Per Δ_d (rows of panels), against N_f: logical qubits, physical qubits on the first and last
+    of ``options.targets``, the embedded C_max and p on the first, medians over instances with
+    35–65 % bands, one colour per encoding (``options.baseline`` first)."""
+    targets = list(options.get("targets") or ["chimera_c16"])
+    baseline = str(options.get("baseline", ""))
+    large = int(options.get("large_flights", 5))
+    panels = [("logical_qubits", "logical qubits")]
+    panels += [(f"physical_qubits_{t}", f"physical qubits, {t}") for t in dict.fromkeys([targets[0], targets[-1]])]
+    panels += [(f"c_max_{targets[0]}", f"$C_{{max}}$ embedded, {targets[0]}"),
+               ("success_probability", f"p (feasible optimum), {targets[0]}")]
     steps = sorted({int(_f(r, "discretization.delay_step")) for r in rows})
-    fig, axes = plt.subplots(len(steps), len(panels), figsize=(3.2 * len(panels), 2.6 * len(steps)), squeeze=False)
+    encodings = _encodings(rows, baseline)
+    fig, axes = plt.subplots(len(steps), len(panels), figsize=(3.2 * len(panels), 3.0 * len(steps)), squeeze=False)
     for row_axes, step in zip(axes, steps):
         sel_step = [r for r in rows if int(_f(r, "discretization.delay_step")) == step]
         for ax, (metric, label) in zip(row_axes, panels):
-            for enc, (colour, marker) in ENCODING_STYLE.items():
+            for k, enc in enumerate(encodings):
                 sel = [r for r in sel_step if r.get("encoding.name") == enc]
+                if metric in SAMPLED:
+                    sel = _scored(sel)
                 g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
                 if not g:
                     continue
                 xs = np.array([float(e["num_flights"]) for e in g])
-                med = np.array([e[f"{metric}_median"] for e in g])
-                ax.plot(xs, med, marker=marker, color=colour, ms=3, lw=1, label=enc)
-                ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=colour,
+                ax.plot(xs, [e[f"{metric}_median"] for e in g], marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=3,
+                        lw=1, label=enc)
+                ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=f"C{k}",
                                 alpha=0.15, lw=0)
-            if metric.startswith(("physical", "logical", "c_max")):
+            if metric != "success_probability":
                 ax.set_yscale("log")
             ax.set_title(f"{label}, $Δ_d$={step}", fontsize=8)
             ax.tick_params(labelsize=7)
         row_axes[0].legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("$N_f$", fontsize=8)
-    fig.suptitle("Encodings of a flight's delay on the I_18 components (medians, 35–65 % bands)", fontsize=10)
-    table = _encodings_table(rows)
+    fig.suptitle("Encodings of a flight's delay on the I_18 components (medians over instances, 35–65 % bands)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    table = _encodings_table(rows, targets=targets, baseline=baseline, large=large)
     metrics = {}
     for e in table:
         stem = f"{e['encoding']}_dd{e['delay_step']}"
-        for k in ("logical_qubits", "physical_qubits_chimera_c16", "c_max_chimera_c16", "success_probability"):
+        for k in ("logical_qubits", f"physical_qubits_{targets[0]}", f"c_max_{targets[0]}", "success_probability"):
             if np.isfinite(e[f"{k}_median"]):
                 metrics[f"{stem}_{k}_median"] = e[f"{k}_median"]
     return FigureResult(save(fig, out), metrics=metrics, tables={"encodings_table": table})

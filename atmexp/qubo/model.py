@@ -123,7 +123,9 @@ class Qubo:
 
         A read is *encoding-valid* when every flight's bits are a valid state of the encoding, and
         *feasible* when it is also conflict-free; ``delays`` holds d_i in minutes (−1 where the
-        encoding is broken). Auxiliary variables are not read.
+        encoding is broken). Auxiliary variables are not read: a read whose bits give valid,
+        conflict-free delays is a feasible schedule whatever they hold (its energy, not its delays,
+        shows a wrong auxiliary; validity maps count such states as infeasible).
         """
         samples = np.asarray(samples, dtype=np.int8)
         nd, step = self.grid.num_steps, self.grid.delay_step

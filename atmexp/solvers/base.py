@@ -78,6 +78,10 @@ class Solver:
         """Connect, before any work; a real device returns its working graph to embed on."""
         return None
 
+    def tags(self) -> dict[str, str]:
+        """What a run should record about the opened device (after :meth:`open`)."""
+        return {}
+
     def sampler(self, target: "Target | None") -> "dimod.Sampler":
         """The dimod sampler: on the logical QUBO, or (``embedded``) the structured child on ``target``."""
         raise NotImplementedError

@@ -87,6 +87,9 @@ class DWaveQpu(Solver):
         return Target(props.get("chip_id", "dwave_qpu"), topo.get("type", "unknown"), tuple(topo.get("shape", ())), g,
                       source=f"D-Wave solver {props.get('chip_id', '?')}")
 
+    def tags(self):
+        return {"qpu_solver_id": str(self.device.solver.name)} if self.device is not None else {}
+
     def sampler(self, target):
         return self.device
 

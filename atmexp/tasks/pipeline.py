@@ -37,15 +37,21 @@ log = logging.getLogger(__name__)
 
 
 @dataclass
-class PipelineConfig:
-    """One experiment end to end. The exact stages stop after ``exact_timeout_s`` (then the run
-    records the bound reached); the QUBO minimum is computed exactly up to
-    ``qubo_exact_max_variables`` when the penalty weights are not certified. ``compare_targets``:
-    further hardware graphs to embed on (sizes only; sampling stays on ``embedding.target``)."""
+class ExactTaskConfig:
+    """A task that scores samples against an exact reference. The exact stages stop after
+    ``exact_timeout_s`` (then the run records the bound reached); the QUBO minimum is computed
+    exactly up to ``qubo_exact_max_variables`` when the penalty weights are not certified."""
 
     name: str = "pipeline"
     exact_timeout_s: float = 600.0
     qubo_exact_max_variables: int = 60
+
+
+@dataclass
+class PipelineConfig(ExactTaskConfig):
+    """One experiment end to end (:class:`ExactTaskConfig`). ``compare_targets``: further hardware
+    graphs to embed on (sizes only; sampling stays on ``embedding.target``)."""
+
     compare_targets: list[str] = field(default_factory=list)
 
 
@@ -200,8 +206,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     solver = SOLVERS.get(cfg.solver.name)(cfg.solver)
     rec.set_tags({"device_kind": solver.device_kind, "solver": solver.name})
     device_target = solver.open()  # before any work: no credentials, no run
-    if device_target is not None:
-        rec.set_tags({"qpu_solver_id": device_target.name})
+    rec.set_tags(solver.tags())
 
     with timer("instance"):
         instance = make_instance(cfg.instance, cfg.dataset, cache)

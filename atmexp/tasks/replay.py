@@ -24,7 +24,7 @@ from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples
 from atmexp.tasks import TASKS
 from atmexp.tasks.common import make_qubo, make_reference
-from atmexp.tasks.pipeline import StageTimer, bootstrap_of, common_record, finish, samples_blob
+from atmexp.tasks.pipeline import ExactTaskConfig, StageTimer, bootstrap_of, common_record, finish, samples_blob
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -33,15 +33,13 @@ NEEDED = ("config.yaml", "instance.json", "samples.json.gz")
 
 
 @dataclass
-class ReplayConfig:
+class ReplayConfig(ExactTaskConfig):
     """``run_id``: the MLflow run whose samples to re-analyse, in the store ``tracking_uri``
-    (null: ``tracking.uri``). The exact settings are as in ``task=pipeline``."""
+    (null: ``tracking.uri``); the exact settings of :class:`~atmexp.tasks.pipeline.ExactTaskConfig`."""
 
     name: str = "replay"
     run_id: str = MISSING
     tracking_uri: Optional[str] = None
-    exact_timeout_s: float = 600.0
-    qubo_exact_max_variables: int = 60
 
 
 def check(cfg, root) -> None:

@@ -33,6 +33,10 @@ aggregate:
             c_max_pegasus_p16, physical_qubits_zephyr_z15, max_chain_length_zephyr_z15, c_max_zephyr_z15,
             success_probability, t99_us]
   figure: encodings_compare
+  options:
+    targets: ${task.compare_targets}   # the table's and figure's targets, the sampled one first
+    baseline: one_hot                  # physical qubits are also given as a ratio to this encoding
+    large_flights: 5                   # *_large columns: the instances of at least this many flights
 hydra:
   launcher:
     n_jobs: 2

@@ -60,10 +60,6 @@ class EncodingConfig:
     name: str = "one_hot"
 
 
-def check(cfg, root) -> None:
-    ENCODINGS.check(cfg.name)
-
-
 @dataclass
 class Part:
     """One unweighted part of f (f_delay, f_encoding or f_conflict) as linear and quadratic terms."""
@@ -199,7 +195,7 @@ class Encoding:
         return terms
 
     def terms(self, instance: Instance, grid: DelayGrid, *, delay_unit: float, delta_t: int) -> Terms:
-        r"""f_delay = (Δ_d/s) Σ_i a_i, f_encoding = Σ_i f_{encoding,i}, f_conflict = Σ_k f_{conflict,k}."""
+        r"""f_delay = (Δ_d/s) Σ_i a_i, f_encoding = Σ_i w_i f_{encoding,i}, f_conflict = Σ_k f_{conflict,k}."""
         nd, step = grid.num_steps, grid.delay_step
         delay, encoding, conflict = Part(), Part(), Part()
         bits = [v for i in instance.flights for v in self.bits(i, nd)]

@@ -29,6 +29,10 @@ hence f_{conflict,k} is a sum of 2P_j + 1 terms in {−1, 0, 1}, and by symmetry
   QUBO minimum invalid on all 40 random instances of 3–6 flights at Δ_d = 3, d_max = 18);
 - otherwise f_{conflict,k} ≥ −(2 min(P_i, P_j) + 1) ≥ −(3/2)(P_i + P_j).
 
+(Measured on every state of two flights with N_d ≤ 7 and every band, the worst case is
+f_{conflict,k} = −(P_i + P_j), a broken flight beside a valid one; a proof of that bound would
+allow w_i = 1 + deg_i below. The constant 3/2 is the one proven here.)
+
 **The encoding penalty, weighted per flight.** Hence f_{conflict,k} ≥ −(3/2)(P_i + P_j) once either
 flight is invalid, and with deg_i the number of conflicts of flight i (those with a term in f),
 
@@ -108,7 +112,7 @@ class DomainWall(Encoding):
         return tuple(int(l <= a) for l in range(1, nd + 1))
 
     def decode(self, bits, nd):
-        valid = np.all(bits[:, :-1] >= bits[:, 1:], axis=1) if nd > 1 else np.ones(len(bits), dtype=bool)
+        valid = np.all(bits[:, :-1] >= bits[:, 1:], axis=1)  # non-increasing (always so for N_d = 1)
         return valid, np.where(valid, bits.sum(axis=1), -1)
 
     def value_literals(self, i, l, nd):

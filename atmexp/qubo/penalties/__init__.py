@@ -12,6 +12,7 @@ weights. Adding one is one module in this package and one YAML file ``conf/penal
 
 from __future__ import annotations
 
+from dataclasses import MISSING as MISSING_FIELD
 from dataclasses import dataclass, field
 
 from atmexp.errors import UserError
@@ -54,9 +55,15 @@ def check(cfg, root) -> None:
 
 
 def resolve_weights(instance, *, grid, encoding, cfg, cache=None):
-    """(weights to use, what decided them) for the strategy ``cfg.strategy``."""
+    """(weights to use, what decided them) for the strategy ``cfg.strategy``. Keys ``cfg`` lacks (a
+    run recorded before they existed, replayed) take :class:`PenaltyConfig`'s defaults."""
+    from dataclasses import fields
+
     from atmexp.qubo.model import PenaltyWeights
 
+    if not isinstance(cfg, PenaltyConfig):
+        cfg = PenaltyConfig(**{f.name: getattr(cfg, f.name, f.default if f.default is not MISSING_FIELD
+                                               else f.default_factory()) for f in fields(PenaltyConfig)})
     configured = PenaltyWeights(encoding=cfg.encoding, conflict=cfg.conflict, delay=cfg.delay,
                                 delay_scale=cfg.delay_scale)
     strategy = PENALTY_STRATEGIES.get(cfg.strategy)
