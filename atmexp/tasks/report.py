@@ -90,10 +90,14 @@ def build_report(uri: str, names: list[str], *, workdir: Path) -> str:
         for png in sorted(p for p in files if p.suffix == ".png"):
             data = base64.b64encode(png.read_bytes()).decode("ascii")
             parts.append(f"<img alt='{html.escape(png.stem)}' src='data:image/png;base64,{data}'>")
-        for label, fname in (("Ours beside the study", "comparison_with_study.csv"), ("Aggregate (median, 35 %, 65 %)", "aggregate.csv")):
+        # The comparison first, then any table the experiment's figure function wrote, then the aggregate.
+        known = {"comparison_with_study.csv": "Ours beside the study", "aggregate.csv": "Aggregate (median, 35 %, 65 %)"}
+        extra = sorted(p.name for p in files if p.suffix == ".csv" and p.name not in known and p.name != "summary.csv")
+        for fname in ["comparison_with_study.csv", *extra, "aggregate.csv"]:
             f = next((p for p in files if p.name == fname), None)
             if f is not None:
-                parts.append(f"<h3>{label}</h3>{_table(f.read_text())}")
+                label = known.get(fname, fname.removesuffix(".csv").replace("_", " ").capitalize())
+                parts.append(f"<h3>{html.escape(label)}</h3>{_table(f.read_text())}")
         metrics = {k: v for k, v in sorted(run.data.metrics.items())}
         if metrics:
             parts.append("<h3>Summary metrics</h3><table>" + "".join(
