@@ -28,6 +28,7 @@ from atmexp.embedding.strategies import EMBEDDING_STRATEGIES, EmbeddingConfig
 from atmexp.errors import UserError
 from atmexp.instances.sources import INSTANCE_KINDS
 from atmexp.metrics import config as metrics_config
+from atmexp.models import MODELS, ModelConfig
 from atmexp.paths import config_dir, project_root  # noqa: F401  (re-exported)
 from atmexp.qubo import encodings, grid, penalties
 from atmexp.registry import Registry
@@ -60,6 +61,7 @@ GROUPS: tuple[Group, ...] = (
     Group("task", "name", TASKS),
     Group("dataset", "name", DATASETS),
     Group("instance", "kind", INSTANCE_KINDS),
+    Group("model", "name", MODELS, schema=ModelConfig),
     Group("discretization", schema=grid.DiscretizationConfig, check=grid.check),
     Group("encoding", "name", encodings.ENCODINGS, schema=encodings.EncodingConfig),
     Group("penalty", "strategy", penalties.PENALTY_STRATEGIES, schema=penalties.PenaltyConfig, check=penalties.check),
@@ -85,6 +87,7 @@ class Config:
     task: Any = MISSING
     dataset: Any = MISSING
     instance: Any = MISSING
+    model: Any = MISSING
     discretization: Any = MISSING
     encoding: Any = MISSING
     penalty: Any = MISSING

@@ -4,6 +4,7 @@ defaults:
   - task: pipeline
   - dataset: synthetic_nat
   - instance: component
+  - model: departure_delay
   - discretization: default
   - encoding: one_hot
   - penalty: unit

@@ -1,7 +1,8 @@
 r"""The exact delay problem as weighted MaxSAT, solved by python-sat's RC2.
 
-Problem: minimise D = Σ_i d_i over d_i ∈ {0, Δ_d, …, d_max} subject to d_i − d_j ∉ B_k for every
-conflict k = (i, j). Write a_i = d_i / Δ_d ∈ {0, …, N_d}.
+Problem: minimise D = Σ_i c_i d_i over d_i ∈ {0, Δ_d, …, d_max} subject to d_i − d_j ∉ B_k for every
+conflict k = (i, j); c_i = 1 for every flight in the study's model (:attr:`Instance.cost_weights`;
+other models, :mod:`atmexp.models`, solve through here with some c_i = 0). Write a_i = d_i / Δ_d ∈ {0, …, N_d}.
 
 **Reduction (keeps every optimum).** Conflict k forbids a_i − a_j ∈ [⌈lo_k/Δ_d⌉, ⌊hi_k/Δ_d⌋]
 ∩ [−N_d, N_d]; when that is empty it can never become real on the grid and is dropped. The
@@ -125,6 +126,10 @@ class _Part:
     flights: tuple[int, ...]  # global flight ids, index u = position
     pairs: tuple[tuple[int, int, tuple[tuple[int, int], ...]], ...]  # (u, v, merged intervals), u < v
     nd: int
+    costs: tuple[int, ...] | None = None  # c_u in the cost Σ c_u a_u; None: all 1 (the study's)
+
+    def cost(self, a: list[int]) -> int:
+        return sum(a) if self.costs is None else sum(c * v for c, v in zip(self.costs, a))
 
     def neighbours(self) -> list[list[tuple[int, int, int]]]:
         """Per flight u: (w, p, q) meaning a_u − a_w ∈ [p, q] is forbidden."""
@@ -171,6 +176,7 @@ def reduce_instance(
     for f in instance.flights:
         if f in touched:
             groups.setdefault(find(f), []).append(f)
+    cost_of = dict(zip(instance.flights, instance.cost_weights))
     parts = []
     for flights in groups.values():
         idx = {f: u for u, f in enumerate(flights)}
@@ -178,7 +184,8 @@ def reduce_instance(
         pairs = tuple(
             (idx[i], idx[j], ivs) for (i, j), ivs in sorted(merged.items()) if i in fset
         )
-        parts.append(_Part(tuple(flights), pairs, nd))
+        costs = tuple(cost_of[f] for f in flights)
+        parts.append(_Part(tuple(flights), pairs, nd, None if all(c == 1 for c in costs) else costs))
     parts.sort(key=lambda p: (len(p.flights), len(p.pairs)))
     free = tuple(f for f in instance.flights if f not in touched)
     return parts, free
@@ -195,8 +202,8 @@ def _order_wcnf(part: _Part, forbid_form: str = "support") -> tuple[WCNF, list[l
     pool = IDPool()
     y = [ladder(pool, ("y", u), part.nd) for u in range(len(part.flights))]
     wcnf = WCNF()
-    for yu in y:
-        integer(wcnf, yu)
+    for u, yu in enumerate(y):
+        integer(wcnf, yu, 1 if part.costs is None else part.costs[u])
     for u, w, ivs in part.pairs:
         for p, q in ivs:
             side = pool.id(("s", u, w, p)) if forbid_form == "side" else None
@@ -219,8 +226,9 @@ def _direct_wcnf(part: _Part) -> tuple[WCNF, list[list[int]]]:
         for l in range(nd + 1):
             for m in range(l + 1, nd + 1):
                 wcnf.append([-x[u][l], -x[u][m]])
-        for l in range(1, nd + 1):
-            wcnf.append([-x[u][l]], weight=l)
+        c = 1 if part.costs is None else part.costs[u]
+        for l in range(1, nd + 1) if c else ():
+            wcnf.append([-x[u][l]], weight=c * l)
     for u, w, ivs in part.pairs:
         for p, q in ivs:
             for a in range(nd + 1):
@@ -429,26 +437,28 @@ def _solve_part(
                 return _PartResult("infeasible", None, math.inf, math.inf, None, n_clauses)
         if start is not None:
             best = _descend(start, nbr, part.nd)
-    upper = float(sum(best)) if best is not None else math.inf
+    upper = float(part.cost(best)) if best is not None else math.inf
     with _TimedRC2(wcnf, solver=solver, exhaust=exhaust, minz=minz) as rc2:
-        # stop_at is in RC2 cost units: steps (order) or weighted steps (direct); both equal Σ a_u.
+        # stop_at is in RC2 cost units: steps (order) or weighted steps (direct); both equal Σ c_u a_u.
         rc2.stop_at = int(upper) if best is not None else None
         probe = None if not heuristic or best is None else time.perf_counter() + RC2_PROBE_S
         model = _run_rc2(rc2, probe if deadline is None or probe is None else min(probe, deadline))
-        if rc2.result is None and probe is not None and (deadline is None or time.perf_counter() < deadline):
+        # The LNS minimises Σ a_u, so it serves only the study's unit costs.
+        if (rc2.result is None and probe is not None and part.costs is None
+                and (deadline is None or time.perf_counter() < deadline)):
             # RC2 did not finish quickly: tighten the upper bound by LNS, then resume RC2 (its
             # lower bound and cores are kept) with the better stopping bound.
             now = time.perf_counter()
             budget = LNS_MAX_S if deadline is None else min(LNS_MAX_S, LNS_SHARE * (deadline - now))
             best = improve(part.nd, nbr, best, deadline=now + budget, solver=solver, forbid_form=forbid_form)
-            upper = float(sum(best))
+            upper = float(part.cost(best))
             rc2.stop_at = int(upper)
             if deadline is None or time.perf_counter() < deadline:
                 model = _run_rc2(rc2, deadline)
         res, cost = rc2.result, rc2.cost
     if res is True:
         values = (_direct_decode if encoding == "direct" else _order_decode)(model, part, var)
-        return _PartResult("optimal", values, float(sum(values)), float(sum(values)), values, n_clauses)
+        return _PartResult("optimal", values, float(part.cost(values)), float(part.cost(values)), values, n_clauses)
     if res == "bound":
         return _PartResult("optimal", best, upper, upper, best, n_clauses)
     if res is False:
@@ -539,7 +549,7 @@ def solve_delays(
     to_minutes = lambda a: {f: step * a[f] for f in instance.flights}  # noqa: E731
     if status == "optimal":
         delays = to_minutes(opt)
-        total = sum(delays.values())
+        total = sum(c * delays[f] for f, c in zip(instance.flights, instance.cost_weights))
         return DelaySolution("optimal", total, delays, float(total), elapsed, encoding, n_clauses,
                              upper_bound=float(total), best_delays=delays, num_parts=len(parts))
     best_delays = to_minutes(best) if best is not None else None

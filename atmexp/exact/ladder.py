@@ -50,12 +50,14 @@ def clause(wcnf: WCNF, lits: Iterable[int | bool]) -> None:
     wcnf.append(out)
 
 
-def integer(wcnf: WCNF, y: list[int]) -> None:
-    """The chain y_{v+1} → y_v and a unit soft clause ¬y_v per step, so the cost counts a."""
+def integer(wcnf: WCNF, y: list[int], cost: int = 1) -> None:
+    """The chain y_{v+1} → y_v and a soft clause ¬y_v of weight ``cost`` per step, so the cost
+    counts cost·a (none when ``cost`` is 0)."""
     for v in range(1, len(y) - 1):
         wcnf.append([-y[v + 1], y[v]])
-    for v in range(1, len(y)):
-        wcnf.append([-y[v]], weight=1)
+    if cost:
+        for v in range(1, len(y)):
+            wcnf.append([-y[v]], weight=cost)
 
 
 def forbid(wcnf: WCNF, yu: list[int], yw: list[int], p: int, q: int, *, side: int | None) -> None:

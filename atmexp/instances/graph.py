@@ -145,6 +145,7 @@ def components(
     bounds = np.searchsorted(comp_of[order], np.arange(len(groups) + 1))
     ci, cj = conflicts.i.tolist(), conflicts.j.tolist()
     lo, hi = conflicts.delta_min.tolist(), conflicts.delta_max.tolist()
+    s0, t0 = conflicts.s_min.tolist(), conflicts.t_min.tolist()
     out = []
     for k, flights in enumerate(groups):
         rows = order[bounds[k] : bounds[k + 1]].tolist()
@@ -153,6 +154,7 @@ def components(
             conflicts=tuple((ci[r], cj[r]) for r in rows),
             time_limits=tuple((lo[r], hi[r]) for r in rows),
             name=f"{name_prefix}d{conflicts.max_delay}_c{k}",
+            conflict_times=tuple((s0[r], t0[r]) for r in rows),
         )
         out.append(Component(index=k, max_delay=conflicts.max_delay, instance=inst, trivial=inst.is_trivial))
     return out

@@ -45,6 +45,10 @@ class Instance:
     time_limits: tuple[tuple[int, int], ...]
     name: str = ""
     source: str = field(default="", compare=False)
+    #: Per conflict, the first minute of each of its flights on its own clock (s_min, t_min): the
+    #: order of a flight's conflicts along its path. Not part of the fingerprint; None when the
+    #: source does not say (the study's HDF5 files).
+    conflict_times: tuple[tuple[int, int], ...] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.conflicts) != len(self.time_limits):
@@ -80,17 +84,38 @@ class Instance:
         return True
 
     @property
+    def cost_weights(self) -> tuple[int, ...]:
+        """c_i in the cost Σ_i c_i d_i (1 for every flight; a model's variables may carry 0)."""
+        return (1,) * len(self.flights)
+
+    @property
+    def constraint_weights(self) -> tuple[float, ...]:
+        """w_k multiplying conflict k's term in f_conflict (1; a model may weight its consistency terms)."""
+        return (1.0,) * len(self.conflicts)
+
+    def conflicts_of(self, flight: int) -> list[int]:
+        """Indices k of ``flight``'s conflicts in the order it reaches them (by ``conflict_times``,
+        else by index, the order the study assumed)."""
+        ks = [k for k, (i, j) in enumerate(self.conflicts) if flight in (i, j)]
+        if self.conflict_times is None:
+            return ks
+        return sorted(ks, key=lambda k: (self.conflict_times[k][0 if self.conflicts[k][0] == flight else 1], k))
+
+    @property
     def is_trivial(self) -> bool:
         return self.is_conflict_free({f: 0 for f in self.flights})
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "name": self.name,
             "source": self.source,
             "flights": list(self.flights),
             "conflicts": [list(c) for c in self.conflicts],
             "time_limits": [list(t) for t in self.time_limits],
         }
+        if self.conflict_times is not None:
+            out["conflict_times"] = [list(t) for t in self.conflict_times]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Instance":
@@ -100,6 +125,8 @@ class Instance:
             time_limits=tuple((int(lo), int(hi)) for lo, hi in data["time_limits"]),
             name=str(data.get("name", "")),
             source=str(data.get("source", "")),
+            conflict_times=(tuple((int(s), int(t)) for s, t in data["conflict_times"])
+                            if data.get("conflict_times") is not None else None),
         )
 
     def to_json(self) -> str:

@@ -144,7 +144,8 @@ class Qubo:
             diff = delays[:, col[i]] - delays[:, col[j]]
             conflict_free &= ~((diff >= lo) & (diff <= hi))
         feasible = encoding_ok & conflict_free
-        total = np.where(feasible, delays.sum(axis=1), -1)
+        costs = np.asarray(self.instance.cost_weights, dtype=np.int64)
+        total = np.where(feasible, delays @ costs, -1)
         return Decoded(encoding_ok=encoding_ok, feasible=feasible, delays=delays, total_delay=total)
 
     @cached_property

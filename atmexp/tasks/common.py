@@ -47,14 +47,24 @@ def make_grid(cfg) -> DelayGrid:
     return DelayGrid(delay_step=cfg.discretization.delay_step, max_delay=cfg.discretization.max_delay)
 
 
+def make_problem(instance: Instance, cfg, grid: DelayGrid | None = None) -> Instance:
+    """The configured model's problem on ``instance`` (the instance itself for departure delays)."""
+    from atmexp.models import model_of
+
+    model, model_cfg = model_of(cfg)
+    return model.build(instance, grid or make_grid(cfg), model_cfg)
+
+
 def make_qubo(instance: Instance, cfg, cache: DiskCache | None = None) -> tuple[Qubo, dict]:
-    """(QUBO, notes): the QUBO in the configured encoding, grid and penalty strategy (the weights
-    used are ``qubo.weights``), and tags saying what chose them."""
+    """(QUBO, notes): the QUBO of the configured model in the configured encoding, grid and penalty
+    strategy (the weights used are ``qubo.weights``), and tags saying what chose them.
+    ``qubo.instance`` is the model's problem; ``instance`` stays the flights' instance."""
     from atmexp.qubo.penalties import resolve_weights
 
     grid, encoding = make_grid(cfg), make_encoding(cfg)
-    weights, notes = resolve_weights(instance, grid=grid, encoding=encoding, cfg=cfg.penalty, cache=cache)
-    return build_qubo(instance, grid=grid, weights=weights, encoding=encoding), notes
+    problem = make_problem(instance, cfg, grid)
+    weights, notes = resolve_weights(problem, grid=grid, encoding=encoding, cfg=cfg.penalty, cache=cache)
+    return build_qubo(problem, grid=grid, weights=weights, encoding=encoding), notes
 
 
 def make_reference(qubo: Qubo, task, cache: DiskCache) -> Reference:

@@ -62,6 +62,10 @@ class DiscretizationTaskConfig:
 
 
 def check(cfg, root) -> None:
+    model = getattr(getattr(root, "model", None), "name", "departure_delay")
+    if model != "departure_delay":
+        raise UserError(f"task=discretization studies departure delays (the study's Figs. 8–10); "
+                        f"model={model} is not allowed here; allowed values: departure_delay")
     for part in cfg.parts:
         if part not in PARTS:
             raise UserError(f"task.parts[]={part!r} is not allowed; allowed values: {', '.join(PARTS)}")

@@ -11,6 +11,8 @@ from __future__ import annotations
 import logging
 import math
 import time
+
+import numpy as np
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Iterator
@@ -119,8 +121,41 @@ def common_record(instance: Instance, qubo: Qubo, reference: Reference, notes: d
         "instance_fingerprint": instance.fingerprint,
         "qubo_fingerprint": qubo.fingerprint,
         "encoding": qubo.encoding.name,
+        "model": getattr(qubo.instance, "model", "departure_delay"),
         **notes,
     }
+    return Record(values, tags)
+
+
+def model_outcome(instance: Instance, qubo: Qubo, reference: Reference, samples: Samples | None, model_cfg) -> Record:
+    """What the model's resolutions say: ``manoeuvres_used`` by the best feasible read (and by the
+    exact optimum), and whether each is conflict-free by the model's independent check against the
+    flights' own conflicts (``best_conflict_free``, tag ``optimum_conflict_free``)."""
+    from atmexp.metrics.evaluate import sample_matrix
+    from atmexp.models import MODELS
+
+    model = MODELS.get(getattr(qubo.instance, "model", "departure_delay"))()
+    values: dict[str, float] = {}
+    tags: dict[str, str] = {}
+
+    def judge(delays: dict[int, int]):
+        res = model.resolution(qubo.instance, delays)
+        return res, model.check_resolution(instance, qubo.grid, res, model_cfg, delta_t=qubo.delta_t)
+
+    if reference.delays is not None:
+        res, wrong = judge(reference.delays)
+        values["optimal_manoeuvres"] = float(res.manoeuvres)
+        tags["optimum_conflict_free"] = "true" if not wrong else f"false: {wrong[0]}"
+    if samples is not None and len(samples.sampleset):
+        decoded = qubo.decode(sample_matrix(qubo, samples.sampleset))
+        rows = np.flatnonzero(decoded.feasible)
+        if len(rows):
+            best = rows[np.argmin(decoded.total_delay[rows])]
+            res, wrong = judge(dict(zip(qubo.instance.flights, decoded.delays[best].tolist())))
+            values["manoeuvres_used"] = float(res.manoeuvres)
+            values["best_conflict_free"] = float(not wrong)
+            if wrong:
+                tags["best_check"] = wrong[0]
     return Record(values, tags)
 
 
@@ -248,6 +283,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             record.values.update(_per_target(qubo, emb_other, other, emb_cfg))
             log.info("also on %s: %s, %d physical qubits", name, emb_other.status, emb_other.physical_qubits)
 
+    samples: Samples | None = None
     if solver.embedded and not embedding.ok:
         record.tags["sampling"] = "skipped: no embedding"
         log.warning("no embedding found on %s; sampling skipped", target.name)
@@ -264,4 +300,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             metrics = evaluate(qubo, reference.energy, samples, bootstrap=bootstrap_of(cfg))
         record.values.update(metrics.values, **_device_values(samples))
         record.tags.update(metrics.tags)
+    outcome = model_outcome(instance, qubo, reference, samples, getattr(cfg, "model", None))
+    record.values.update(outcome.values)
+    record.tags.update(outcome.tags)
     return finish(rec, record, timer)

@@ -20,7 +20,7 @@ from atmexp.errors import UserError
 from atmexp.qubo.model import DelayGrid, PenaltyWeights
 from atmexp.qubo.penalties.from_map import MapSettings, cached_validity_map
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import make_encoding, make_instance, progress_enabled
+from atmexp.tasks.common import make_encoding, make_instance, make_problem, progress_enabled
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -84,7 +84,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="atmexp-validity-") as tmp:
         for step in steps:
             grid = DelayGrid(delay_step=step, max_delay=cfg.discretization.max_delay)
-            vm = cached_validity_map(instance, grid=grid, encoding=encoding, delay_weight=pen.delay,
+            vm = cached_validity_map(make_problem(instance, cfg, grid), grid=grid, encoding=encoding, delay_weight=pen.delay,
                                      delay_scale=pen.delay_scale,
                                      settings=settings, cache=cache, progress=progress_enabled())
             quantum = pen.delay * step / PenaltyWeights(delay_scale=pen.delay_scale).delay_unit(grid)

@@ -195,13 +195,15 @@ class Encoding:
         return terms
 
     def terms(self, instance: Instance, grid: DelayGrid, *, delay_unit: float, delta_t: int) -> Terms:
-        r"""f_delay = (Δ_d/s) Σ_i a_i, f_encoding = Σ_i w_i f_{encoding,i}, f_conflict = Σ_k f_{conflict,k}."""
+        r"""f_delay = (Δ_d/s) Σ_i c_i a_i, f_encoding = Σ_i w_i f_{encoding,i}, f_conflict = Σ_k w_k f_{conflict,k}
+        (c_i, w_k: the instance's cost and constraint weights, all 1 for the departure-delay model)."""
         nd, step = grid.num_steps, grid.delay_step
         delay, encoding, conflict = Part(), Part(), Part()
         bits = [v for i in instance.flights for v in self.bits(i, nd)]
-        for i in instance.flights:
-            for v, c in self.index(i, nd).items():
-                delay.linear[v] = step * c / delay_unit
+        for i, cost in zip(instance.flights, instance.cost_weights):
+            if cost:
+                for v, c in self.index(i, nd).items():
+                    delay.linear[v] = cost * step * c / delay_unit
         weight = self.penalty_weights(instance, grid, delta_t)
         for i in instance.flights:
             pen, w = self.penalty(i, nd), weight.get(i, 1.0)
@@ -209,11 +211,14 @@ class Encoding:
             for (u, v), c in pen.quadratic.items():
                 encoding.add_quadratic(u, v, w * c)
             encoding.offset += w * pen.offset
-        for (i, j), (lo, hi) in zip(instance.conflicts, instance.forbidden_differences(delta_t)):
+        for (i, j), (lo, hi), w in zip(instance.conflicts, instance.forbidden_differences(delta_t),
+                                       instance.constraint_weights):
             for l in range(nd + 1):
                 band = grid.forbidden_band(l, lo, hi)
                 if band is not None:
-                    conflict.add_product(self.band(i, l, l, nd), self.band(j, band[0], band[1], nd))
+                    f = self.band(i, l, l, nd)
+                    conflict.add_product(f if w == 1 else {v: w * c for v, c in f.items()},
+                                         self.band(j, band[0], band[1], nd))
         known = set(bits)
         used = {v for part in (delay, encoding, conflict) for v in part.variables()} - known
         products = tuple(self.products(used, nd))
@@ -231,11 +236,14 @@ def bit_width(nd: int) -> int:
     return int(nd).bit_length()
 
 
-def conflict_degrees(instance: Instance, grid: DelayGrid, delta_t: int) -> dict[int, int]:
-    """Per flight, its conflicts that forbid some pair of grid values (those with a term in f)."""
+def conflict_degrees(instance: Instance, grid: DelayGrid, delta_t: int) -> dict[int, float]:
+    """Per flight, its conflicts that forbid some pair of grid values (those with a term in f),
+    each counted with its weight w_k (:attr:`~atmexp.instances.Instance.constraint_weights`, 1 for
+    every conflict of a plain instance)."""
     deg = {f: 0 for f in instance.flights}
-    for (i, j), (lo, hi) in zip(instance.conflicts, instance.forbidden_differences(delta_t)):
+    for (i, j), (lo, hi), w in zip(instance.conflicts, instance.forbidden_differences(delta_t),
+                                   instance.constraint_weights):
         if any(grid.forbidden_band(l, lo, hi) is not None for l in range(grid.num_steps + 1)):
-            deg[i] += 1
-            deg[j] += 1
+            deg[i] += 1 if w == 1 else w  # ints for plain instances (exact certified weights)
+            deg[j] += 1 if w == 1 else w
     return deg

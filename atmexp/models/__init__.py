@@ -1,0 +1,52 @@
+r"""The ``model`` config group: which conflict-resolution problem a run solves (MODEL.md §8).
+
+A *model* turns an instance (flights, conflicts with their forbidden bands B_k) and the delay grid
+into the problem the later stages solve: its QUBO in the configured encoding, its exact optimum and
+the decoding of samples. Every model registered so far is written as a *difference-band problem*
+over integer variables X_u on the delay grid {0, Δ_d, …, d_max}:
+
+.. math::  \min \sum_u c_u X_u \quad\text{s.t.}\quad X_u - X_v \notin [lo_k, hi_k] \text{ for every constraint } k,
+
+the shape of the departure-delay problem itself (X_u = d_i, c_u = 1, one constraint per
+conflict), so the encodings, the penalty strategies, the exact solver
+(:func:`atmexp.exact.solve_delays`) and the decoding serve every model unchanged. A model that is
+not the departure-delay model returns a :class:`~atmexp.models.problem.ModelInstance`: its
+variables (with their cost weights c_u ∈ {0, 1}), its constraints (each with a weight w_k in
+f_conflict), and the map back to the flights.
+
+A model is a class registered in :data:`MODELS` with
+
+- ``Config``: its options (the YAML ``conf/model/<name>.yaml``);
+- ``build(instance, grid, cfg, *, delta_t)``: the problem;
+- ``resolution(problem, values)``: what an assignment of the problem's variables (minutes) means
+  for the flights (:class:`~atmexp.models.problem.Resolution`);
+- ``check_resolution(instance, grid, resolution, cfg, *, delta_t)``: an independent check, from the
+  instance's own conflicts, that a resolution is conflict-free and allowed (a list of what is wrong).
+
+>>> MODELS.names()
+('departure_delay', 'interstitial_delay')
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from atmexp.registry import Registry
+
+MODELS = Registry("model", key="model.name", packages=("atmexp.models",))
+
+
+@dataclass
+class ModelConfig:
+    """``name``: departure_delay (the study's) | interstitial_delay."""
+
+    name: str = "departure_delay"
+
+
+def model_of(cfg):
+    """(model, its config) for a root config (departure delays when it names none, as runs before
+    models did)."""
+    node = getattr(cfg, "model", None)
+    name = getattr(node, "name", None) or "departure_delay"
+    model = MODELS.get(name)
+    return model(), (node if node is not None else model.Config())
