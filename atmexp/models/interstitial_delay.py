@@ -85,7 +85,7 @@ class InterstitialDelay:
     Config = InterstitialConfig
 
     def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN) -> ModelInstance:
-        d_max, step, m = grid.max_delay, grid.delay_step, _max_interstitial(cfg, grid)
+        d_max, m = grid.max_delay, _max_interstitial(cfg, grid)
         variables, costs = [], []
         index: dict[tuple[int, int | None], int] = {}
         chains = []
