@@ -176,11 +176,12 @@ def test_path_order_comes_from_the_conflict_minutes():
 def test_cli_runs_each_model_and_logs_it(module_cli):
     base = ["instance=random", "instance.num_flights=3", "instance.num_conflicts=3", "instance.seed=5",
             "discretization.delay_step=3", "discretization.max_delay=9", "solver=sa", "solver.num_reads=300"]
-    for name in MODELS.names():
+    names = [n for n in MODELS.names() if not MODELS.meta(n).get("needs_trajectories")]
+    for name in names:
         res = module_cli(*base, f"model={name}", "penalty=certified")
         assert res.returncode == 0, res.stderr[-2000:]
-    runs = {r.data.tags["model"]: r for r in module_cli.runs()}
-    assert set(runs) == set(MODELS.names())
+    runs = {r.data.tags["model"]: r for r in module_cli.runs() if r.data.params.get("instance.kind") == "random"}
+    assert set(runs) == set(names)
     dep = runs["departure_delay"].data.metrics["optimal_total_delay"]
     for name, run in runs.items():
         m = run.data.metrics
@@ -193,6 +194,22 @@ def test_cli_runs_each_model_and_logs_it(module_cli):
         assert m["num_flights"] == 3
         if MODELS.meta(name).get("contains_departure_delays"):
             assert m["optimal_total_delay"] <= dep
+
+
+def test_cli_runs_the_trajectory_models_on_a_component(module_cli):
+    """Models that change paths need the dataset's trajectories; a small component of the day."""
+    base = ["instance.num_flights=2", "instance.num_conflicts=1", "discretization.delay_step=9", "solver=sa",
+            "solver.num_reads=300", "embedding.tries=1", "embedding.timeout_s=10"]
+    for name in [n for n in MODELS.names() if MODELS.meta(n).get("needs_trajectories")]:
+        res = module_cli(*base, f"model={name}")
+        assert res.returncode == 0, res.stderr[-2000:]
+        run = next(r for r in module_cli.runs() if r.data.tags["model"] == name)
+        m = run.data.metrics
+        assert run.info.status == "FINISHED" and m["best_conflict_free"] == 1.0
+        assert m["optimal_total_delay"] <= m["best_total_delay"] + 1e-9
+        assert run.data.tags["optimum_conflict_free"] == "true"
+    res = module_cli("model=global_lateral", "instance=random")
+    assert res.returncode == 2 and "allowed values of instance: component" in res.stderr
 
 
 def test_bad_model_options_fail_in_one_line(module_cli):

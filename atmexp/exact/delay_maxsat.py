@@ -496,6 +496,9 @@ def solve_delays(
     >>> sol.status, sol.total_delay, sorted(sol.delays.values())
     ('optimal', 9, [0, 3, 6])
     """
+    own = getattr(instance, "solve_exact", None)
+    if own is not None:  # a model's own problem (atmexp.models.general)
+        return own(timeout_s=timeout_s)
     if encoding not in ENCODINGS:
         raise ValueError(f"encoding must be one of {ENCODINGS}, not {encoding!r}")
     if solver not in SOLVERS:

@@ -43,7 +43,7 @@ class Reference:
 
 def certify(qubo: Qubo, optimum_energy: float) -> bool:
     """The encoding's sufficient validity test (module docstring)."""
-    return qubo.encoding.certifies(qubo.weights, optimum_energy, qubo.instance, qubo.grid, qubo.delta_t)
+    return qubo.certifies(optimum_energy)
 
 
 def reference_from_delays(qubo: Qubo, solution: DelaySolution) -> Reference:

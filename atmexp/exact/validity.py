@@ -127,6 +127,10 @@ def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> Infeasi
 def _violation_patterns(qubo: Qubo):
     """Conjunctions of literals whose disjunction holds exactly on the infeasible states: a flight's
     bits invalid, an auxiliary not equal to its product, or (valid) values in a real conflict."""
+    own = getattr(qubo.instance, "violation_patterns", None)
+    if own is not None:  # a model's own problem (atmexp.models.general)
+        yield from own(qubo)
+        return
     enc, nd = qubo.encoding, qubo.grid.num_steps
     for i in qubo.instance.flights:
         yield from enc.invalid_patterns(i, nd)
@@ -494,7 +498,9 @@ def certified_weights(
     # rationals that the exact QUBO solvers read without rounding.
     unit = Fraction(PenaltyWeights(delay_scale=delay_scale).delay_unit(grid)).limit_denominator()
     lam_d = Fraction(repr(float(delay_weight)))
-    e_star = lam_d * sol.total_delay / unit
+    e_star = lam_d * Fraction(sol.total_delay) / unit
+    if hasattr(instance, "certifies") and not instance.certifies(encoding, PenaltyWeights(encoding=math.inf, conflict=math.inf), float(e_star)):
+        return CertifiedWeights(f"no bound proven for {encoding.name} in this model", None, None, None, margin)
     lam_e, lam_c = encoding.certified(e_star, Fraction(repr(float(margin))) * lam_d * grid.delay_step / unit,
                                       instance, grid, delta_t)
     weights = PenaltyWeights(encoding=float(lam_e), conflict=float(lam_c), delay=delay_weight, delay_scale=delay_scale)

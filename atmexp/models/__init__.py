@@ -17,11 +17,16 @@ f_conflict), and the map back to the flights.
 A model is a class registered in :data:`MODELS` with
 
 - ``Config``: its options (the YAML ``conf/model/<name>.yaml``);
-- ``build(instance, grid, cfg, *, delta_t)``: the problem;
+- ``build(instance, grid, cfg, *, delta_t, dataset, cache)``: the problem (``dataset``: the
+  dataset config, for a model that needs the flights' trajectories);
 - ``resolution(problem, values)``: what an assignment of the problem's variables (minutes) means
   for the flights (:class:`~atmexp.models.problem.Resolution`);
-- ``check_resolution(instance, grid, resolution, cfg, *, delta_t)``: an independent check, from the
-  instance's own conflicts, that a resolution is conflict-free and allowed (a list of what is wrong).
+- ``check_resolution(instance, grid, resolution, cfg, *, delta_t, problem)``: an independent check,
+  from the instance's own conflicts (or the trajectories), that a resolution is conflict-free and
+  allowed (a list of what is wrong).
+
+Models whose constraints are not bands of differences (the manoeuvre and global models) build a
+:class:`~atmexp.models.general.GeneralProblem` instead, with their own penalty terms and nogoods.
 
 >>> MODELS.names()
 ('departure_delay', 'interstitial_delay')

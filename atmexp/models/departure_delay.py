@@ -24,7 +24,8 @@ def off_grid(values: dict, grid: DelayGrid) -> list[str]:
 class DepartureDelay:
     Config = ModelConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN) -> Instance:
+    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN,
+              dataset=None, cache=None) -> Instance:
         return instance
 
     def resolution(self, problem: Instance, values: dict[int, int]) -> Resolution:
@@ -33,7 +34,7 @@ class DepartureDelay:
                           total_delay=float(sum(values.values())))
 
     def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN) -> list[str]:
+                         delta_t: int = DELTA_T_MIN, problem=None) -> list[str]:
         wrong = off_grid(res.departure, grid)
         wrong += [f"conflict {k} {instance.conflicts[k]} is real"
                   for k in remaining_conflicts(instance, res.at_conflict, delta_t=delta_t)]

@@ -84,7 +84,8 @@ def _max_interstitial(cfg, grid: DelayGrid) -> int:
 class InterstitialDelay:
     Config = InterstitialConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN) -> ModelInstance:
+    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN,
+              dataset=None, cache=None) -> ModelInstance:
         d_max, m = grid.max_delay, _max_interstitial(cfg, grid)
         variables, costs = [], []
         index: dict[tuple[int, int | None], int] = {}
@@ -136,7 +137,7 @@ class InterstitialDelay:
                           total_delay=float(sum(arrival.values())))
 
     def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN) -> list[str]:
+                         delta_t: int = DELTA_T_MIN, problem=None) -> list[str]:
         m = _max_interstitial(cfg, grid)
         wrong = off_grid(res.departure, grid) + off_grid(res.at_conflict, grid)
         for f in instance.flights:

@@ -101,13 +101,15 @@ class Resolution:
     """What an assignment means for the flights: ``departure`` d_i and ``arrival_delay`` (the
     delay each flight has accumulated after its last conflict), minutes; ``at_conflict[(i, k)]``
     the accumulated delay D_{i,k} of flight i on reaching its conflict k; ``manoeuvres`` the number
-    of local modifications used (0 for departure delays alone); ``total_delay`` the cost."""
+    of modifications used (0 for departure delays alone); ``total_delay`` the cost; ``shapes`` the
+    lateral shape θ_i (NM) of each flight where a model changes paths."""
 
     departure: dict[int, int]
     at_conflict: dict[tuple[int, int], int]
     arrival_delay: dict[int, int]
     manoeuvres: int
     total_delay: float
+    shapes: dict[int, float] = field(default_factory=dict)
 
 
 def remaining_conflicts(instance: Instance, at_conflict: dict[tuple[int, int], int], *,

@@ -148,6 +148,10 @@ class Qubo:
         total = np.where(feasible, delays @ costs, -1)
         return Decoded(encoding_ok=encoding_ok, feasible=feasible, delays=delays, total_delay=total)
 
+    def certifies(self, optimum_energy: float) -> bool:
+        """The encoding's sufficient test that the weights are valid, given E* (:mod:`atmexp.exact.reference`)."""
+        return self.encoding.certifies(self.weights, optimum_energy, self.instance, self.grid, self.delta_t)
+
     @cached_property
     def _unit_parts(self) -> tuple[dimod.BinaryQuadraticModel, dimod.BinaryQuadraticModel]:
         return _part_bqm(self.terms.encoding, self.variables), _part_bqm(self.terms.conflict, self.variables)
@@ -200,6 +204,9 @@ def build_qubo(
 ) -> Qubo:
     """Build f for ``instance`` on ``grid`` with penalty ``weights`` in ``encoding`` (one-hot)."""
     encoding = encoding if encoding is not None else OneHot()
+    own = getattr(instance, "build_qubo", None)
+    if own is not None:  # a model's own problem (atmexp.models.general)
+        return own(weights=weights, encoding=encoding, delta_t=delta_t)
     terms = encoding.terms(instance, grid, delay_unit=weights.delay_unit(grid), delta_t=delta_t)
     d, e, c = terms.delay, terms.encoding, terms.conflict
     linear = {

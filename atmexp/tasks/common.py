@@ -47,12 +47,12 @@ def make_grid(cfg) -> DelayGrid:
     return DelayGrid(delay_step=cfg.discretization.delay_step, max_delay=cfg.discretization.max_delay)
 
 
-def make_problem(instance: Instance, cfg, grid: DelayGrid | None = None) -> Instance:
+def make_problem(instance: Instance, cfg, grid: DelayGrid | None = None, cache: DiskCache | None = None):
     """The configured model's problem on ``instance`` (the instance itself for departure delays)."""
     from atmexp.models import model_of
 
     model, model_cfg = model_of(cfg)
-    return model.build(instance, grid or make_grid(cfg), model_cfg)
+    return model.build(instance, grid or make_grid(cfg), model_cfg, dataset=getattr(cfg, "dataset", None), cache=cache)
 
 
 def make_qubo(instance: Instance, cfg, cache: DiskCache | None = None) -> tuple[Qubo, dict]:
@@ -62,7 +62,7 @@ def make_qubo(instance: Instance, cfg, cache: DiskCache | None = None) -> tuple[
     from atmexp.qubo.penalties import resolve_weights
 
     grid, encoding = make_grid(cfg), make_encoding(cfg)
-    problem = make_problem(instance, cfg, grid)
+    problem = make_problem(instance, cfg, grid, cache)
     weights, notes = resolve_weights(problem, grid=grid, encoding=encoding, cfg=cfg.penalty, cache=cache)
     return build_qubo(problem, grid=grid, weights=weights, encoding=encoding), notes
 

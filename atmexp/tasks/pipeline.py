@@ -134,13 +134,14 @@ def model_outcome(instance: Instance, qubo: Qubo, reference: Reference, samples:
     from atmexp.metrics.evaluate import sample_matrix
     from atmexp.models import MODELS
 
-    model = MODELS.get(getattr(qubo.instance, "model", "departure_delay"))()
+    model = MODELS.get(getattr(qubo.instance, "model", None) or "departure_delay")()
     values: dict[str, float] = {}
     tags: dict[str, str] = {}
 
     def judge(delays: dict[int, int]):
         res = model.resolution(qubo.instance, delays)
-        return res, model.check_resolution(instance, qubo.grid, res, model_cfg, delta_t=qubo.delta_t)
+        return res, model.check_resolution(instance, qubo.grid, res, model_cfg, delta_t=qubo.delta_t,
+                                           problem=qubo.instance)
 
     if reference.delays is not None:
         res, wrong = judge(reference.delays)

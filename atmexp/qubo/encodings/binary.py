@@ -45,7 +45,12 @@ import numpy as np
 
 from atmexp.qubo.encodings import ENCODINGS, Encoding, Part, Terms, bit_width
 
-_PRODUCT = re.compile(r"^b\[(\d+),(\d+(?:\*\d+)+)\]$")
+_PRODUCT = re.compile(r"^b\[([^,\]]+),(\d+(?:\*\d+)+)\]$")
+
+
+def _key(text: str):
+    """A variable's key in a label: a flight's int, or a model variable's string key."""
+    return int(text) if text.isdigit() else text
 
 
 def label(i: int, ks) -> str:
@@ -126,7 +131,7 @@ class Binary(Encoding):
             m = _PRODUCT.match(v)
             if m is None:
                 raise ValueError(f"{v!r} is not a binary product variable")
-            i, ks = int(m.group(1)), tuple(int(k) for k in m.group(2).split("*"))
+            i, ks = _key(m.group(1)), tuple(int(k) for k in m.group(2).split("*"))
             while len(ks) >= 2:
                 wanted.add((i, ks))
                 ks = ks[:-1]
@@ -136,7 +141,7 @@ class Binary(Encoding):
         return out
 
     def reinforce(self, terms: Terms, instance, nd) -> Terms:
-        flight_of = {p: int(_PRODUCT.match(p).group(1)) for p, _, _ in terms.products}
+        flight_of = {p: _key(_PRODUCT.match(p).group(1)) for p, _, _ in terms.products}
         strength = {}
         for name, part in (("encoding", terms.encoding), ("conflict", terms.conflict)):
             touched = {f: 0.0 for f in instance.flights}
