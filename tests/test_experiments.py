@@ -26,7 +26,7 @@ STUDY = ["fig02_components", "fig03_size_histograms", "fig04_degree", "fig05_deg
          "fig16_success_vs_cmax", "table1_dw2x", "table2_dw2000q"]
 
 
-APPENDIX = ["encodings_compare"]  # beyond the study's figures: its appendix's encodings
+APPENDIX = ["encodings_compare", "models_compare"]  # beyond the study's figures: its appendix
 
 
 def test_one_experiment_per_study_result():
@@ -157,3 +157,30 @@ def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     logical = {e: sorted(k.data.metrics["logical_qubits"] for k in kids if k.data.tags["encoding"] == e) for e in by}
     assert float(by["domain_wall"]["logical_qubits_median"]) == pytest.approx(np.median(logical["domain_wall"]))
     assert "one_hot_dd9_logical_qubits_median" in parent.data.metrics
+
+
+def test_shrunk_models_compare_leaves_table_and_figure(module_cli):
+    """Two 2-flight components, every model: the children log the model and its optimum, the parent
+    the per-model table (baseline first, counts of feasible instances), the aggregate and the figure."""
+    from atmexp.models import MODELS
+
+    cli = module_cli
+    res = cli("+experiment=models_compare", "instance.rank=0,1", "solver.num_reads=300", "embedding.tries=1",
+              "embedding.timeout_s=5", "metrics.bootstrap_resamples=50", multirun=True)
+    assert res.returncode == 0, res.stderr[-2000:]
+    client = cli.client()
+    exp = client.get_experiment_by_name("models_compare")
+    runs = client.search_runs([exp.experiment_id])
+    (parent,) = [r for r in runs if r.data.tags.get("atmexp.role") == "sweep"]
+    kids = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert len(kids) == 2 * len(MODELS.names()) and all(k.info.status == "FINISHED" for k in kids)
+    assert {k.data.tags["model"] for k in kids} == set(MODELS.names())
+    names = {a.path for a in client.list_artifacts(parent.info.run_id)}
+    assert {"summary.csv", "aggregate.csv", "models_table.csv", "figures"} <= names
+    assert "figures/models_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
+    table = list(csv.DictReader(io.StringIO(
+        Path(client.download_artifacts(parent.info.run_id, "models_table.csv", str(cli.tmp))).read_text())))
+    assert table[0]["model"] == "departure_delay" and len(table) == len(MODELS.names())
+    for row in table:
+        mine = [k for k in kids if k.data.tags["model"] == row["model"]]
+        assert int(row["feasible"]) == sum(np.isfinite(k.data.metrics.get("optimal_total_delay", np.nan)) for k in mine)

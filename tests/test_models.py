@@ -104,8 +104,8 @@ def test_models_with_departure_delays_are_never_worse():
         assert dep == brute_departure(inst, grid)
         for name in MODELS.names():
             model = MODELS.get(name)
-            if not MODELS.meta(name).get("contains_departure_delays"):
-                continue
+            if not MODELS.meta(name).get("contains_departure_delays") or MODELS.meta(name).get("needs_trajectories"):
+                continue  # global_lateral: tests/test_global_lateral.py, on trajectories
             got = optimum(solve_delays(model().build(inst, grid, model.Config()), grid=grid))
             assert got <= dep, (name, inst)
             improved += name == "interstitial_delay" and got < dep

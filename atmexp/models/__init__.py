@@ -29,7 +29,7 @@ Models whose constraints are not bands of differences (the manoeuvre and global 
 :class:`~atmexp.models.general.GeneralProblem` instead, with their own penalty terms and nogoods.
 
 >>> MODELS.names()
-('departure_delay', 'interstitial_delay')
+('departure_delay', 'exclusive_avoidance', 'flexible_avoidance', 'global_lateral', 'interstitial_delay')
 """
 
 from __future__ import annotations
@@ -43,7 +43,8 @@ MODELS = Registry("model", key="model.name", packages=("atmexp.models",))
 
 @dataclass
 class ModelConfig:
-    """``name``: departure_delay (the study's) | interstitial_delay."""
+    """``name``: departure_delay (the study's) | interstitial_delay | flexible_avoidance |
+    exclusive_avoidance | global_lateral (docs/models.md)."""
 
     name: str = "departure_delay"
 

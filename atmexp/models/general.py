@@ -270,24 +270,21 @@ class GeneralProblem:
             yield ((p, True), (w, False))
             yield ((p, False), (u, True), (w, True))
         for name, x, y in qubo.aux:
-            yield ((name, True), *self._literals(enc, x, False))
-            yield ((name, True), *self._literals(enc, y, False))
-            yield ((name, False), *self._literals(enc, x, True), *self._literals(enc, y, True))
+            # z = 1 while a factor's value does not hold: on valid bits, some literal of it is false.
+            for factor in (x, y):
+                for lit, val in self._literals(enc, factor):
+                    yield ((name, True), (lit, not val))
+            yield ((name, False), *self._literals(enc, x), *self._literals(enc, y))
         for ng in self.nogood_list:
-            yield tuple(lit for k, l in ng for lit in self._literals(enc, (k, l), True))
+            yield tuple(lit for kv in ng for lit in self._literals(enc, kv))
 
-    def _literals(self, enc: Encoding, kv: tuple[str, int], holds: bool) -> tuple[tuple[str, bool], ...]:
+    def _literals(self, enc: Encoding, kv: tuple[str, int]) -> tuple[tuple[str, bool], ...]:
+        """A conjunction that holds, on valid bits, exactly when X_key = value."""
         key, l = kv
         v = self.var[key]
         if v.plain:
-            return ((plain_label(key), bool(l) == holds),)
-        lits = enc.value_literals(key, l, v.nd)
-        if holds:
-            return lits
-        if len(lits) != 1:
-            raise NotImplementedError("negated multi-literal indicator")  # only one-hot aux patterns need it
-        (name, val), = lits
-        return ((name, not val),)
+            return ((plain_label(key), bool(l)),)
+        return enc.value_literals(key, l, v.nd)
 
     # ---------------------------------------------------------------- the exact optimum
 

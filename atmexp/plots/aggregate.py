@@ -567,8 +567,87 @@ def encodings_compare(rows, groups, *, study, options, fetch, out) -> FigureResu
     return FigureResult(save(fig, out), metrics=metrics, tables={"encodings_table": table})
 
 
+def _models_table(rows, *, targets, baseline: str) -> list[dict]:
+    """Per model: how many instances have a feasible optimum (and how many of those the baseline
+    model has none for), medians of the optimum, qubits, C_max and p, and the optimum's median
+    ratio to the baseline's on the instances both solve."""
+    keys = ["optimal_total_delay", "logical_qubits", "ancilla_qubits", "logical_couplers", "c_max_logical"]
+    for t in targets:
+        keys += [f"physical_qubits_{t}", f"c_max_{t}"]
+    base = {r.get("instance_fingerprint"): r for r in rows if r.get("model.name") == baseline}
+    names = sorted({str(r.get("model.name")) for r in rows}, key=lambda n: (n != baseline, n))
+    out = []
+    for name in names:
+        sel = [r for r in rows if r.get("model.name") == name]
+        feasible = [r for r in sel if np.isfinite(_f(r, "optimal_total_delay"))]
+        rescued = [r for r in feasible
+                   if not np.isfinite(_f(base.get(r.get("instance_fingerprint"), {}), "optimal_total_delay"))]
+        scored = _scored(sel)
+        entry = {"model": name, "instances": len(sel), "feasible": len(feasible),
+                 f"feasible_not_{baseline}": len(rescued), "p_measured": len(scored),
+                 "p_positive": sum(_f(r, "success_probability") > 0 for r in scored)}
+        for t in targets:
+            entry[f"embedded_{t}"] = sum(_f(r, f"embedded_{t}", 0.0) > 0 for r in sel)
+        for k in keys:
+            entry[f"{k}_median"] = _median(sel, k)
+        entry["success_probability_median"] = _median(scored, "success_probability")
+        ratios = []
+        for r in feasible:
+            b = _f(base.get(r.get("instance_fingerprint"), {}), "optimal_total_delay")
+            if np.isfinite(b) and b > 0:
+                ratios.append(_f(r, "optimal_total_delay") / b)
+        entry[f"optimal_total_delay_vs_{baseline}_median"] = float(np.median(ratios)) if ratios else np.nan
+        entry["manoeuvres_median"] = _median(feasible, "optimal_manoeuvres")
+        out.append(entry)
+    return out
+
+
+def models_compare(rows, groups, *, study, options, fetch, out) -> FigureResult:
+    """Against N_f, one colour per model (``options.baseline`` first): the optimum total delay,
+    logical qubits, physical qubits on each of ``options.targets``, the logical C_max and p on the
+    first target; medians over instances with 35–65 % bands."""
+    targets = list(options.get("targets") or ["chimera_c16"])
+    baseline = str(options.get("baseline", "departure_delay"))
+    panels = [("optimal_total_delay", "optimum total delay [min]"), ("logical_qubits", "logical qubits")]
+    panels += [(f"physical_qubits_{t}", f"physical qubits, {t}") for t in targets]
+    panels += [("c_max_logical", "$C_{max}$ logical"), ("success_probability", f"p (feasible optimum), {targets[0]}")]
+    names = sorted({str(r.get("model.name")) for r in rows}, key=lambda n: (n != baseline, n))
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.2), squeeze=False)
+    for ax, (metric, label) in zip(axes[0], panels):
+        for k, name in enumerate(names):
+            sel = [r for r in rows if r.get("model.name") == name]
+            if metric in SAMPLED:
+                sel = _scored(sel)
+            g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
+            if not g:
+                continue
+            xs = np.array([float(e["num_flights"]) for e in g])
+            ax.plot(xs, [e[f"{metric}_median"] for e in g], marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=3,
+                    lw=1, label=name)
+            ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=f"C{k}",
+                            alpha=0.15, lw=0)
+        if metric in ("logical_qubits", "c_max_logical") or metric.startswith("physical_qubits"):
+            ax.set_yscale("log")
+        ax.set_title(label, fontsize=8)
+        ax.set_xlabel("$N_f$", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle("Conflict-resolution models on the same I_18 components (medians over instances, 35–65 % bands)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    table = _models_table(rows, targets=targets, baseline=baseline)
+    metrics = {}
+    for e in table:
+        metrics[f"{e['model']}_feasible"] = float(e["feasible"])
+        for k in ("optimal_total_delay", "logical_qubits", "success_probability"):
+            if np.isfinite(e[f"{k}_median"]):
+                metrics[f"{e['model']}_{k}_median"] = e[f"{k}_median"]
+    return FigureResult(save(fig, out), metrics=metrics, tables={"models_table": table})
+
+
 FIGURES: dict[str, Callable[..., FigureResult]] = {
     "encodings_compare": encodings_compare,
+    "models_compare": models_compare,
     "fig08_discretization": fig08_discretization,
     "fig09_10_exact_vs_icm": fig09_10_exact_vs_icm,
     "fig11_validity_map": fig11_validity_map,

@@ -19,7 +19,7 @@ def certified(instance, *, grid, encoding, configured, cfg, cache=None):
     cw = certified_weights(instance, grid=grid, encoding=encoding, delay_weight=configured.delay,
                            delay_scale=configured.delay_scale, margin=cfg.margin)
     if cw.weights is None:
-        log.warning("penalty=certified: the delay optimum is %s on this grid; no weights are certified, the "
-                    "configured ones are used", cw.status)
-        return configured, {"penalty_source": f"configured (delay optimum {cw.status}: nothing to certify)"}
+        why = cw.status if cw.status.startswith("no bound") else f"delay optimum {cw.status}: nothing to certify"
+        log.warning("penalty=certified: %s; the configured weights are used", why)
+        return configured, {"penalty_source": f"configured ({why})"}
     return cw.weights, {"penalty_source": f"sufficient bound ({encoding.name}) E*={cw.optimum_energy:.6g} + margin {cfg.margin}"}

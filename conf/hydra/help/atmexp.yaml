@@ -6,9 +6,11 @@ header: |
   atmexp: an experiment engine for quantum-annealing studies of air-traffic deconfliction.
 
   It reproduces, varies and extends Stollenwerk et al., "Quantum Annealing Applied to De-Conflicting
-  Optimal Trajectories for Air Traffic Management": trajectories -> conflicts -> instances -> a QUBO
-  in a chosen encoding -> minor embedding -> sampling (offline QPU emulator by default, a real D-Wave
-  QPU, or classical heuristics) -> certified exact optimum -> metrics, every run recorded in MLflow.
+  Optimal Trajectories for Air Traffic Management": trajectories -> conflicts -> instances -> a
+  conflict-resolution model (departure delays, or the appendix's manoeuvres and path shapes:
+  docs/models.md) -> its QUBO in a chosen encoding -> minor embedding -> sampling (offline QPU
+  emulator by default, a real D-Wave QPU, or classical heuristics) -> certified exact optimum ->
+  metrics, every run recorded in MLflow.
 
   Usage:
     atmexp [group=option ...] [key=value ...]        one run (the default: task=pipeline)
