@@ -291,38 +291,50 @@ class GeneralProblem:
     def solve_exact(self, *, timeout_s: float | None = None):
         """The exact optimum by RC2 (module docstring), as a :class:`~atmexp.exact.DelaySolution`
         whose ``delays`` are the variables' values (indices) by key."""
-        from atmexp.exact.delay_maxsat import DelaySolution, _run_rc2, _TimedRC2
-
         t0 = time.perf_counter()
-        pool, wcnf = IDPool(), WCNF()
-        lit = {(v.key, l): pool.id((v.key, l)) for v in self.variables for l in range(v.size)}
-        for v in self.variables:
-            xs = [lit[(v.key, l)] for l in range(v.size)]
-            wcnf.append(xs)
-            for a in range(v.size):
-                for b in range(a + 1, v.size):
-                    wcnf.append([-xs[a], -xs[b]])
-            for l, c in enumerate(v.cost):
-                units = round(Fraction(c) / COST_UNIT)
-                if units:
-                    wcnf.append([-xs[l]], weight=int(units))
+        pool, wcnf, lit = value_wcnf(self.variables)
         for ng in self.nogood_list:
             wcnf.append([-lit[kv] for kv in ng])
-        deadline = t0 + timeout_s if timeout_s else None
-        with _TimedRC2(wcnf, solver="g4", exhaust=True, minz=True) as rc2:
-            model = _run_rc2(rc2, deadline)
-            res, cost = rc2.result, rc2.cost
-        elapsed = time.perf_counter() - t0
-        n = len(wcnf.hard) + len(wcnf.soft)
-        if res is True:
-            true = {x for x in model if x > 0}
-            values = {v.key: next(l for l in range(v.size) if lit[(v.key, l)] in true) for v in self.variables}
-            total = self.cost(values)
-            return DelaySolution("optimal", total, values, total, elapsed, "direct", n, upper_bound=total,
-                                 best_delays=values)
-        if res is False:
-            return DelaySolution("infeasible", None, None, math.inf, elapsed, "direct", n)
-        return DelaySolution("timeout", None, None, float(cost * COST_UNIT), elapsed, "direct", n)
+        return solve_value_wcnf(self, wcnf, lit, t0=t0, timeout_s=timeout_s)
+
+
+def value_wcnf(variables) -> tuple[IDPool, WCNF, dict[tuple[str, int], int]]:
+    """(pool, WCNF, literal of [X = l] by (key, l)): exactly one value per variable, and a soft
+    clause ¬[X = l] weighing c(l) in :data:`COST_UNIT`."""
+    pool, wcnf = IDPool(), WCNF()
+    lit = {(v.key, l): pool.id((v.key, l)) for v in variables for l in range(v.size)}
+    for v in variables:
+        xs = [lit[(v.key, l)] for l in range(v.size)]
+        wcnf.append(xs)
+        for a in range(v.size):
+            for b in range(a + 1, v.size):
+                wcnf.append([-xs[a], -xs[b]])
+        for l, c in enumerate(v.cost):
+            units = round(Fraction(c) / COST_UNIT)
+            if units:
+                wcnf.append([-xs[l]], weight=int(units))
+    return pool, wcnf, lit
+
+
+def solve_value_wcnf(problem: GeneralProblem, wcnf: WCNF, lit, *, t0: float, timeout_s: float | None):
+    """RC2 on ``wcnf`` (built on :func:`value_wcnf`), interruptible with the bound proven so far."""
+    from atmexp.exact.delay_maxsat import DelaySolution, _run_rc2, _TimedRC2
+
+    deadline = t0 + timeout_s if timeout_s else None
+    with _TimedRC2(wcnf, solver="g4", exhaust=True, minz=True) as rc2:
+        model = _run_rc2(rc2, deadline)
+        res, cost = rc2.result, rc2.cost
+    elapsed = time.perf_counter() - t0
+    n = len(wcnf.hard) + len(wcnf.soft)
+    if res is True:
+        true = {x for x in model if x > 0}
+        values = {v.key: next(l for l in range(v.size) if lit[(v.key, l)] in true) for v in problem.variables}
+        total = problem.cost(values)
+        return DelaySolution("optimal", total, values, total, elapsed, "direct", n, upper_bound=total,
+                             best_delays=values)
+    if res is False:
+        return DelaySolution("infeasible", None, None, math.inf, elapsed, "direct", n)
+    return DelaySolution("timeout", None, None, float(cost * COST_UNIT), elapsed, "direct", n)
 
 
 @dataclass(frozen=True, eq=False)
@@ -369,19 +381,25 @@ class GeneralQubo(Qubo):
                 valid, a = self.encoding.decode(block, v.nd)
             ok &= valid
             values[:, c] = np.where(valid, a, -1)
-        feasible = ok.copy()
-        for ng in self.instance.nogood_list:
-            hit = ok.copy()
-            for key, l in ng:
-                hit &= values[:, self._column[key]] == l
-            feasible &= ~hit
+        feasible = ok & self.feasible_values(values)
         costs = np.zeros(reads)
         for c, v in enumerate(self.instance.variables):
             if v.cost:
-                table = np.asarray(v.cost)
-                costs += np.where(ok, table[np.clip(values[:, c], 0, v.nd)], 0.0)
-        total = np.where(feasible, costs, -1.0)
-        return Decoded(encoding_ok=ok, feasible=feasible, delays=values, total_delay=total)
+                costs += np.where(ok, np.asarray(v.cost)[np.clip(values[:, c], 0, v.nd)], 0.0)
+        return Decoded(encoding_ok=ok, feasible=feasible, delays=values, total_delay=np.where(feasible, costs, -1.0))
+
+    def feasible_values(self, values: np.ndarray) -> np.ndarray:
+        """Per row of decoded values (columns in variable order): no nogood holds."""
+        return self.nogoods_clear(values, self.instance.nogood_list)
+
+    def nogoods_clear(self, values: np.ndarray, nogoods) -> np.ndarray:
+        clear = np.ones(len(values), dtype=bool)
+        for ng in nogoods:
+            hit = np.ones(len(values), dtype=bool)
+            for key, l in ng:
+                hit &= values[:, self._column[key]] == l
+            clear &= ~hit
+        return clear
 
     @cached_property
     def _column(self) -> dict[str, int]:

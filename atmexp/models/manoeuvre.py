@@ -56,27 +56,25 @@ import math
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from fractions import Fraction
 from functools import cached_property
 
 import numpy as np
 from pysat.card import CardEnc, EncType
-from pysat.formula import WCNF, IDPool
 
 from atmexp.errors import UserError
 from atmexp.instances.instance import Instance
 from atmexp.models.general import (
-    COST_UNIT,
     GeneralProblem,
     GeneralQubo,
     IntVar,
     Nogood,
     add_square,
     plain_label,
+    solve_value_wcnf,
+    value_wcnf,
 )
 from atmexp.models.problem import Resolution
 from atmexp.qubo.grid import DelayGrid
-from atmexp.qubo.model import Decoded
 from atmexp.standards import DELTA_X_NM, NM_KM
 
 #: Minutes either side of a conflict's first minute over which a flight's ground speed is averaged.
@@ -322,21 +320,8 @@ class AccumulatedProblem(GeneralProblem):
     def solve_exact(self, *, timeout_s: float | None = None):
         """The exact optimum by RC2 over the QUBO variables plus the accumulated delays A_{f,k}
         (module docstring), as a :class:`~atmexp.exact.DelaySolution` of variable indices."""
-        from atmexp.exact.delay_maxsat import DelaySolution, _run_rc2, _TimedRC2
-
         t0 = time.perf_counter()
-        pool, wcnf = IDPool(), WCNF()
-        lit = {(v.key, l): pool.id((v.key, l)) for v in self.variables for l in range(v.size)}
-        for v in self.variables:
-            xs = [lit[(v.key, l)] for l in range(v.size)]
-            wcnf.append(xs)
-            for a in range(v.size):
-                for b in range(a + 1, v.size):
-                    wcnf.append([-xs[a], -xs[b]])
-            for l, c in enumerate(v.cost):
-                units = round(Fraction(c) / COST_UNIT)
-                if units:
-                    wcnf.append([-xs[l]], weight=int(units))
+        pool, wcnf, lit = value_wcnf(self.variables)
         for ng in self.local_nogood_list:
             wcnf.append([-lit[kv] for kv in ng])
         acc: dict[tuple[int, int], dict[int, int]] = {}
@@ -361,21 +346,7 @@ class AccumulatedProblem(GeneralProblem):
                 for w, y in acc[(j, row.k)].items():
                     l = u - w + row.const
                     wcnf.append([-x, -y, lit[(Dk, l)]] if 0 <= l < self.var[Dk].size else [-x, -y])
-        deadline = t0 + timeout_s if timeout_s else None
-        with _TimedRC2(wcnf, solver="g4", exhaust=True, minz=True) as rc2:
-            model = _run_rc2(rc2, deadline)
-            res, cost = rc2.result, rc2.cost
-        elapsed = time.perf_counter() - t0
-        n = len(wcnf.hard) + len(wcnf.soft)
-        if res is True:
-            true = {x for x in model if x > 0}
-            values = {v.key: next(l for l in range(v.size) if lit[(v.key, l)] in true) for v in self.variables}
-            total = self.cost(values)
-            return DelaySolution("optimal", total, values, total, elapsed, "direct", n, upper_bound=total,
-                                 best_delays=values)
-        if res is False:
-            return DelaySolution("infeasible", None, None, math.inf, elapsed, "direct", n)
-        return DelaySolution("timeout", None, None, float(cost * COST_UNIT), elapsed, "direct", n)
+        return solve_value_wcnf(self, wcnf, lit, t0=t0, timeout_s=timeout_s)
 
 
 @dataclass(frozen=True, eq=False)
@@ -387,39 +358,16 @@ class AccumulatedQubo(GeneralQubo):
     def num_ancillas(self) -> int:
         return super().num_ancillas + sum(1 for v in self.instance.variables if v.role == "aux")
 
-    def decode(self, samples: np.ndarray) -> Decoded:
-        samples = np.asarray(samples, dtype=np.int8)
-        reads = len(samples)
-        problem = self.instance
-        values = np.empty((reads, len(problem.variables)), dtype=np.int64)
-        ok = np.ones(reads, dtype=bool)
-        start = 0
-        for c, (v, bits) in enumerate(zip(problem.variables, self.flight_bits)):
-            block = samples[:, start:start + len(bits)]
-            start += len(bits)
-            if v.plain:
-                valid, a = np.ones(reads, dtype=bool), block[:, 0].astype(np.int64)
-            else:
-                valid, a = self.encoding.decode(block, v.nd)
-            ok &= valid
-            values[:, c] = np.where(valid, a, -1)
-        feasible = ok.copy()
-        col = self._column
-        for ng in problem.local_nogood_list:
-            hit = ok.copy()
-            for key, l in ng:
-                hit &= values[:, col[key]] == l
-            feasible &= ~hit
+    def feasible_values(self, values: np.ndarray) -> np.ndarray:
+        """No local nogood holds and every consistency row is exact (evaluated, not enumerated)."""
+        problem, col = self.instance, self._column
+        feasible = self.nogoods_clear(values, problem.local_nogood_list)
         for row in problem.rows:
-            total = np.full(reads, row.const, dtype=np.int64)
+            total = np.full(len(values), row.const, dtype=np.int64)
             for key, c in row.terms:
                 total += c * values[:, col[key]]
             feasible &= total == 0
-        costs = np.zeros(reads)
-        for c, v in enumerate(problem.variables):
-            if v.cost:
-                costs += np.where(ok, np.asarray(v.cost)[np.clip(values[:, c], 0, v.nd)], 0.0)
-        return Decoded(encoding_ok=ok, feasible=feasible, delays=values, total_delay=np.where(feasible, costs, -1.0))
+        return feasible
 
 
 def accumulation(instance: Instance, grid: DelayGrid, delays: ManoeuvreDelays, bit_key) -> tuple[dict, list, list]:

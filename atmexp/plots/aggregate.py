@@ -475,6 +475,23 @@ def _scored(rows) -> list[dict]:
     return [r for r in rows if np.isfinite(_f(r, "optimal_total_delay")) and np.isfinite(_f(r, "success_probability"))]
 
 
+def _bands_vs_flights(ax, rows, key: str, names: list[str], metric: str) -> None:
+    """One line per value of ``key`` in ``names``: the median of ``metric`` against N_f with its
+    35–65 % band (p and T99 only over rows with a feasible optimum)."""
+    for k, name in enumerate(names):
+        sel = [r for r in rows if r.get(key) == name]
+        if metric in SAMPLED:
+            sel = _scored(sel)
+        g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
+        if not g:
+            continue
+        xs = np.array([float(e["num_flights"]) for e in g])
+        ax.plot(xs, [e[f"{metric}_median"] for e in g], marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=3,
+                lw=1, label=name)
+        ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=f"C{k}",
+                        alpha=0.15, lw=0)
+
+
 def _encodings_table(rows, *, targets, baseline, large: int) -> list[dict]:
     """Per (Δ_d, encoding): medians over the instances, p and T99 over those with a feasible
     optimum, the same for instances of at least ``large`` flights (``*_large``), and the
@@ -535,18 +552,7 @@ def encodings_compare(rows, groups, *, study, options, fetch, out) -> FigureResu
     for row_axes, step in zip(axes, steps):
         sel_step = [r for r in rows if int(_f(r, "discretization.delay_step")) == step]
         for ax, (metric, label) in zip(row_axes, panels):
-            for k, enc in enumerate(encodings):
-                sel = [r for r in sel_step if r.get("encoding.name") == enc]
-                if metric in SAMPLED:
-                    sel = _scored(sel)
-                g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
-                if not g:
-                    continue
-                xs = np.array([float(e["num_flights"]) for e in g])
-                ax.plot(xs, [e[f"{metric}_median"] for e in g], marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=3,
-                        lw=1, label=enc)
-                ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=f"C{k}",
-                                alpha=0.15, lw=0)
+            _bands_vs_flights(ax, sel_step, "encoding.name", encodings, metric)
             if metric != "success_probability":
                 ax.set_yscale("log")
             ax.set_title(f"{label}, $Δ_d$={step}", fontsize=8)
@@ -614,18 +620,7 @@ def models_compare(rows, groups, *, study, options, fetch, out) -> FigureResult:
     names = sorted({str(r.get("model.name")) for r in rows}, key=lambda n: (n != baseline, n))
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.2), squeeze=False)
     for ax, (metric, label) in zip(axes[0], panels):
-        for k, name in enumerate(names):
-            sel = [r for r in rows if r.get("model.name") == name]
-            if metric in SAMPLED:
-                sel = _scored(sel)
-            g = [e for e in grouped(sel, by=["num_flights"], metrics=[metric]) if np.isfinite(e[f"{metric}_median"])]
-            if not g:
-                continue
-            xs = np.array([float(e["num_flights"]) for e in g])
-            ax.plot(xs, [e[f"{metric}_median"] for e in g], marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=3,
-                    lw=1, label=name)
-            ax.fill_between(xs, [e[f"{metric}_p35"] for e in g], [e[f"{metric}_p65"] for e in g], color=f"C{k}",
-                            alpha=0.15, lw=0)
+        _bands_vs_flights(ax, rows, "model.name", names, metric)
         if metric in ("logical_qubits", "c_max_logical") or metric.startswith("physical_qubits"):
             ax.set_yscale("log")
         ax.set_title(label, fontsize=8)
