@@ -382,3 +382,24 @@ def test_registered_models_build_and_contain_departure_delays():
         sol = problem.solve_exact()
         res = model.resolution(problem, sol.delays)
         assert model.check_resolution(inst, GRID, res, model.Config(), delta_t=DT, problem=problem) == []
+
+
+def test_certified_binary_weights_are_valid():
+    """With the smallest certified weights (E* + margin) the exact QUBO minimum is the optimum's
+    energy in binary too: costs linear in the index are written without product variables."""
+    from atmexp.exact.qubo_maxsat import qubo_minimum
+    from atmexp.exact.validity import certified_weights
+    from atmexp.qubo import build_qubo
+    from atmexp.qubo.encodings.binary import Binary
+
+    inst = Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((10, 10),))
+    grid = DelayGrid(3, 6)
+    for make in (flexible_problem, exclusive_problem):
+        problem = make(inst, grid, ManoeuvreDelays.constant(inst, 3))
+        cw = certified_weights(problem, grid=grid, encoding=Binary())
+        assert cw.weights is not None
+        q = build_qubo(problem, grid=grid, weights=cw.weights, encoding=Binary())
+        m = qubo_minimum(q.bqm, timeout_s=120)
+        assert m.status == "optimal" and m.energy == pytest.approx(cw.optimum_energy, abs=1e-9)
+        # No idle product qubits: every variable of the BQM has a term.
+        assert all(q.bqm.degree(v) or q.bqm.linear[v] for v in q.bqm.variables)

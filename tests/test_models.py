@@ -158,10 +158,32 @@ def test_the_independent_check_catches_a_real_conflict():
     problem = model.build(inst, GRID, cfg)
     bad = model.resolution(problem, {0: 0, 1: 3, 2: 0, 3: 3})
     assert model.check_resolution(inst, GRID, bad, cfg) == ["conflict 0 (0, 1) is real"]
+    # A delay before the first conflict is a departure delay in effect (d_i's split is arbitrary).
     good = model.resolution(problem, {0: 0, 1: 3, 2: 0, 3: 0})
-    assert model.check_resolution(inst, GRID, good, cfg) == [] and good.manoeuvres == 1
-    too_big = model.resolution(problem, {0: 0, 1: 6, 2: 0, 3: 0})
-    assert "outside [0, 3]" in model.check_resolution(inst, GRID, too_big, InterstitialConfig(max_interstitial=3))[0]
+    assert model.check_resolution(inst, GRID, good, cfg) == [] and good.manoeuvres == 0 and good.departure[0] == 3
+
+
+def test_interstitial_delays_between_conflicts_are_counted_and_bounded():
+    # Flight 0 meets flight 1 at minute 10 and flight 2 at minute 40 (both at Δ = 0, B = [−2, 2]):
+    # waiting 6 minutes after the first meeting resolves the second (a delay of 3 at departure, both).
+    inst = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2)), time_limits=((0, 0), (0, 0)),
+                    conflict_times=((10, 10), (40, 40)))
+    model = InterstitialDelay()
+    problem = model.build(inst, GRID, InterstitialConfig())
+    assert problem.variables == ((0, None), (0, 0), (0, 1), (1, None), (1, 0), (2, None), (2, 1))
+    res = model.resolution(problem, {0: 0, 1: 0, 2: 6, 3: 0, 4: 3, 5: 0, 6: 0})
+    assert res.manoeuvres == 1 and res.total_delay == 6 + 3 + 0
+    assert model.check_resolution(inst, GRID, res, InterstitialConfig()) == []
+    wrong = model.check_resolution(inst, GRID, res, InterstitialConfig(max_interstitial=3))
+    assert wrong == ["flight 0: interstitial delay 6 min before conflict 1 is outside [0, 3]"]
+    sol = solve_delays(problem, grid=GRID)
+    assert sol.status == "optimal" and sol.total_delay == brute_interstitial(inst, GRID, GRID.max_delay) == 3  # d_0 = 3
+
+
+def test_unsorted_flights_build():
+    inst = Instance(flights=(1, 0), conflicts=((0, 1),), time_limits=((0, 0),))
+    problem = InterstitialDelay().build(inst, GRID, InterstitialConfig())
+    assert solve_delays(problem, grid=GRID).total_delay == 3
 
 
 def test_path_order_comes_from_the_conflict_minutes():
@@ -221,3 +243,19 @@ def test_bad_model_options_fail_in_one_line(module_cli):
     assert res.returncode == 2 and "model.consistency_weight=0.5 must be >= 1" in res.stderr
     res = module_cli("model=interstitial_delay", "task=discretization")
     assert res.returncode == 2 and "allowed values: departure_delay" in res.stderr
+
+
+def test_replay_rebuilds_the_model(cli):
+    """A replayed run re-reads the model from the recorded config: same problem, same optimum,
+    and the model's own metrics again."""
+    base = ["instance=random", "instance.num_flights=3", "instance.num_conflicts=4", "instance.seed=9",
+            "discretization.delay_step=3", "discretization.max_delay=6", "solver=sa", "solver.num_reads=200",
+            "model=interstitial_delay"]
+    assert cli(*base).returncode == 0
+    (original,) = cli.runs()
+    res = cli("task=replay", f"task.run_id={original.info.run_id}", "metrics.bootstrap_resamples=100")
+    assert res.returncode == 0, res.stderr[-2000:]
+    (replay,) = [r for r in cli.runs() if r.info.run_id != original.info.run_id]
+    assert replay.data.tags["model"] == "interstitial_delay"
+    for key in ("optimal_total_delay", "logical_qubits", "best_total_delay", "manoeuvres_used", "best_conflict_free"):
+        assert replay.data.metrics[key] == original.data.metrics[key], key

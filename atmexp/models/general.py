@@ -87,6 +87,18 @@ class IntVar:
         return self.size - 1
 
 
+def _linear(cost: tuple[float, ...]) -> bool:
+    """c(l) = c(1)·l for every value l."""
+    return len(cost) >= 2 and all(c == cost[1] * l for l, c in enumerate(cost))
+
+
+def _prune(part: Part) -> None:
+    for key in [k for k, c in part.linear.items() if c == 0]:
+        del part.linear[key]
+    for key in [k for k, c in part.quadratic.items() if c == 0]:
+        del part.quadratic[key]
+
+
 def plain_label(key: str) -> str:
     return f"a[{key}]"
 
@@ -201,6 +213,8 @@ class GeneralProblem:
                             "grid": [self.grid.delay_step, self.grid.max_delay], "delta_t": self.delta_t,
                             "consistency_weight": self.consistency_weight,
                             "variables": [[v.key, v.size, list(v.cost), v.plain] for v in self.variables],
+                            # the path order the model's relations follow (not in the base fingerprint)
+                            "order": [self.base.conflicts_of(f) for f in self.base.flights],
                             "data": self.data})
 
     def to_dict(self) -> dict:
@@ -208,6 +222,11 @@ class GeneralProblem:
                 "variables": [[v.key, v.size, list(v.cost), v.flight, v.role, v.plain] for v in self.variables]}
 
     def certifies(self, encoding: Encoding, weights: PenaltyWeights, optimum_energy: float) -> bool:
+        """λ_e, λ_c > E* in one-hot and binary (module docstring). Not in binary where a cost is not
+        linear in the index: its value indicators then put product variables into f_delay, which
+        the AND-gate strengths do not cover."""
+        if encoding.name == "binary" and any(v.cost and not v.plain and not _linear(v.cost) for v in self.variables):
+            return False
         return (encoding.name in CERTIFIED_ENCODINGS and self.consistency_weight >= 1
                 and weights.encoding > optimum_energy and weights.conflict > optimum_energy)
 
@@ -229,7 +248,10 @@ class GeneralProblem:
                 for (a, b), c in pen.quadratic.items():
                     enc_part.add_quadratic(a, b, c)
                 enc_part.offset += pen.offset
-            if v.cost:
+            if v.cost and _linear(v.cost) and not v.plain:
+                # c(l) = c(1)·l: the index form, which needs no product variable in binary
+                delay.add_linear(encoding.index(v.key, v.nd), v.cost[1] / unit)
+            elif v.cost:
                 for l, c in enumerate(v.cost):
                     if c:
                         delay.add_linear(forms.ind(v.key, l), c / unit)
@@ -241,6 +263,8 @@ class GeneralProblem:
             conflict.add_quadratic(a, b, w * c)
         conflict.offset += w * forms.consistency.offset
         aux = [name for name, _, _ in forms.aux]
+        for part in (delay, enc_part, conflict):
+            _prune(part)  # coefficients that cancelled would leave idle product qubits
         known = set(bits) | set(aux)
         used = {x for part in (delay, enc_part, conflict) for x in part.variables()} - known
         products = tuple(encoding.products(used, 0))

@@ -139,12 +139,14 @@ class GlobalLateral:
             if not 0 <= f < traj.num_flights:
                 raise UserError(f"model=global_lateral: flight {f} of {instance.name} is not in {dataset.path}")
 
+        rule = getattr(dataset, "cluster_rule", "study")  # the rule the instance's conflicts were clustered by
+
         def compute():
             return global_conflict_table(traj, instance.flights, thetas, grid, max_delay=grid.max_delay,
-                                         delta_t=delta_t, speed=cfg.speed)
+                                         delta_t=delta_t, speed=cfg.speed, rule=rule)
 
         key = {"dataset": file_sha256(dataset.path), "flights": list(instance.flights), "thetas": list(thetas),
-               "grid": [grid.delay_step, grid.max_delay], "delta_t": delta_t, "speed": cfg.speed}
+               "grid": [grid.delay_step, grid.max_delay], "delta_t": delta_t, "speed": cfg.speed, "rule": rule}
         table = cache.get_or_compute("global_conflict_table", key, compute)[0] if cache is not None else compute()
         nd, step = grid.num_steps, grid.delay_step
         variables = []
@@ -154,7 +156,7 @@ class GlobalLateral:
             tau = tuple(round_cost(max(0.0, table.tau_even[(f, phi)])) for phi in range(len(thetas)))
             variables.append(IntVar(f"t{f}", len(thetas), tau, flight=f, role="shape"))
         nogoods = sorted((i, j, phi, psi, list(map(list, ab))) for (i, j, phi, psi), ab in table.forbidden.items())
-        data = {"thetas": list(thetas), "speed": cfg.speed, "forbidden": fingerprint(nogoods)}
+        data = {"thetas": list(thetas), "speed": cfg.speed, "rule": rule, "forbidden": fingerprint(nogoods)}
         return GlobalProblem(model="global_lateral", base=instance, grid=grid, variables=tuple(variables),
                              consistency_weight=float(cfg.consistency_weight), delta_t=delta_t, data=data,
                              table=table, traj=traj)

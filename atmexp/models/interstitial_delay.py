@@ -90,7 +90,7 @@ class InterstitialDelay:
         variables, costs = [], []
         index: dict[tuple[int, int | None], int] = {}
         chains = []
-        for f in instance.flights:
+        for f in sorted(instance.flights):  # numbered flight by flight, so u < v below
             ks = instance.conflicts_of(f)
             chain = [(f, None), *((f, k) for k in ks)]
             for key in chain:
@@ -124,15 +124,22 @@ class InterstitialDelay:
                                 bands=[r[0] for r in rows], weights=[r[1] for r in rows], kinds=[r[2] for r in rows])
 
     def resolution(self, problem: ModelInstance, values: dict[int, int]) -> Resolution:
+        """``departure`` is the delay a flight has on reaching its first conflict (d_i plus the
+        first δ: the same for every conflict, and free of d_i's arbitrary split), and
+        ``manoeuvres`` counts the positive interstitial delays after it."""
         departure, at, arrival, used = {}, {}, {}, 0
         for u, (f, k) in enumerate(problem.variables):
             if k is None:
-                departure[f] = values[u]
                 arrival[f] = values[u]
+                continue
+            if f not in departure:
+                departure[f] = values[u]
             else:
                 used += values[u] != arrival[f]
-                at[(f, k)] = values[u]
-                arrival[f] = values[u]
+            at[(f, k)] = values[u]
+            arrival[f] = values[u]
+        for f in arrival:
+            departure.setdefault(f, arrival[f])
         return Resolution(departure=departure, at_conflict=at, arrival_delay=arrival, manoeuvres=used,
                           total_delay=float(sum(arrival.values())))
 

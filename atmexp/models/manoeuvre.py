@@ -190,6 +190,7 @@ def manoeuvre_delays(instance: Instance, grid: DelayGrid, cfg, *, dataset=None, 
     for k, pair in enumerate(instance.conflicts):
         for f in pair:
             v = speeds.get((f, k), v0)
+            v = v if v > 0 else v0  # a flight holding position in the window has no ground speed to use
             used[(f, k)] = v
             delays[(f, k)] = round_up_to_step(manoeuvre_minutes(extra, v), grid.delay_step)
     return ManoeuvreDelays(delays, used, source)
@@ -264,8 +265,9 @@ class AccumulatedProblem(GeneralProblem):
             n = math.prod(self.var[key].size for key, _ in others) * (size - 1)
             total += n
             if total > MAX_ENUMERATED_NOGOODS:
-                raise ValueError(f"{self.model}: over {MAX_ENUMERATED_NOGOODS} consistency nogoods; the nogood "
-                                 "list (validity maps) is for small instances")
+                raise UserError(f"model={self.model}: a validity map (task=validity_map, penalty=from_map) of this "
+                                f"instance needs over {MAX_ENUMERATED_NOGOODS:,} consistency nogoods; use "
+                                "penalty=certified or penalty=unit, or a smaller instance")
             for combo in itertools.product(*(range(self.var[key].size) for key, _ in others)):
                 need = row.const + sum(c * l for (_, c), l in zip(others, combo))
                 head = tuple((key, l) for (key, _), l in zip(others, combo))

@@ -61,7 +61,8 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             physical_qubits_std=float(sizes.std()),
         )
     rec.set_tags({"embedding_status": embedding.status, "embedding_cache": "hit" if hit else "miss",
-                  "target": target.name, "instance_name": instance.name, "encoding": qubo.encoding.name})
+                  "target": target.name, "instance_name": instance.name, "encoding": qubo.encoding.name,
+                  "model": getattr(qubo.instance, "model", None) or "departure_delay"})
     rec.log_metrics(values)
     log.info("%s on %s: %s, %d logical → %s physical qubits", instance.name, target.name, embedding.status,
              qubo.num_logical_qubits, embedding.physical_qubits if embedding.ok else "n/a")

@@ -24,7 +24,15 @@ from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples
 from atmexp.tasks import TASKS
 from atmexp.tasks.common import make_qubo, make_reference
-from atmexp.tasks.pipeline import ExactTaskConfig, StageTimer, bootstrap_of, common_record, finish, samples_blob
+from atmexp.tasks.pipeline import (
+    ExactTaskConfig,
+    StageTimer,
+    bootstrap_of,
+    common_record,
+    finish,
+    model_outcome,
+    samples_blob,
+)
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -104,4 +112,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         metrics = evaluate(qubo, reference.energy, samples, bootstrap=bootstrap_of(cfg))
     record.values.update(metrics.values)
     record.tags.update(metrics.tags)
+    outcome = model_outcome(instance, qubo, reference, samples, original.get("model"))
+    record.values.update(outcome.values)
+    record.tags.update(outcome.tags)
     return finish(rec, record, timer)

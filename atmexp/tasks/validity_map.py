@@ -110,6 +110,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             log.info("Δ_d=%d: %s, switches (λ_e, λ_c) = (%s, %s), box-shaped %s", step, vm.status,
                      vm.switch_encoding, vm.switch_conflict, vm.box_shaped)
     rec.set_tags({"thresholds_on_step_multiples": str(all(on_multiples)).lower() if on_multiples else "n/a",
-                  "instance_name": instance.name, "encoding": encoding.name})
+                  "instance_name": instance.name, "encoding": encoding.name,
+                  "model": getattr(getattr(cfg, "model", None), "name", "departure_delay")})
     rec.log_metrics(values)
     return values
