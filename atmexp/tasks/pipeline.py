@@ -130,7 +130,8 @@ def common_record(instance: Instance, qubo: Qubo, reference: Reference, notes: d
 def model_outcome(instance: Instance, qubo: Qubo, reference: Reference, samples: Samples | None, model_cfg) -> Record:
     """What the model's resolutions say: ``manoeuvres_used`` by the best feasible read (and by the
     exact optimum), and whether each is conflict-free by the model's independent check against the
-    flights' own conflicts (``best_conflict_free``, tag ``optimum_conflict_free``)."""
+    flights' own conflicts (``best_conflict_free``, tag ``optimum_conflict_free``); NaN, with the
+    tag ``best_check``, when no read is feasible."""
     from atmexp.metrics.evaluate import sample_matrix
     from atmexp.models import MODELS
 
@@ -147,10 +148,15 @@ def model_outcome(instance: Instance, qubo: Qubo, reference: Reference, samples:
         res, wrong = judge(reference.delays)
         values["optimal_manoeuvres"] = float(res.manoeuvres)
         tags["optimum_conflict_free"] = "true" if not wrong else f"false: {wrong[0]}"
+    if samples is not None:
+        # NaN (and a tag) when no read is feasible: the metrics exist on every sampled run.
+        values["manoeuvres_used"] = values["best_conflict_free"] = math.nan
+        tags["best_check"] = "no feasible read"
     if samples is not None and len(samples.sampleset):
         decoded = qubo.decode(sample_matrix(qubo, samples.sampleset))
         rows = np.flatnonzero(decoded.feasible)
         if len(rows):
+            del tags["best_check"]
             best = rows[np.argmin(decoded.total_delay[rows])]
             res, wrong = judge(dict(zip(qubo.instance.flights, decoded.delays[best].tolist())))
             values["manoeuvres_used"] = float(res.manoeuvres)
