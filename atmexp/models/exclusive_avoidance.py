@@ -66,6 +66,7 @@ from atmexp.models import MODELS
 from atmexp.models.general import IntVar, Nogood, plain_label
 from atmexp.models.manoeuvre import (
     AccumulatedProblem,
+    ManoeuvreConfig,
     ManoeuvreDelays,
     accumulation,
     check_accumulated,
@@ -76,22 +77,14 @@ from atmexp.models.manoeuvre import (
 from atmexp.models.problem import Resolution
 from atmexp.qubo.encodings import Part
 from atmexp.qubo.grid import DelayGrid
-from atmexp.standards import DELTA_T_MIN, DELTA_X_NM
+from atmexp.standards import DELTA_T_MIN
 
 
 @dataclass
-class ExclusiveConfig:
-    """``offset_nm``, ``angle_deg``: the dog-leg (w, β); ``speed``: trajectories (the dataset's
-    ground speed at each conflict, when the instance is one of its components) | constant;
-    ``speed_kt``: the constant (and fallback) ground speed; ``consistency_weight``:
-    λ_consistency / λ_conflict (≥ 1)."""
+class ExclusiveConfig(ManoeuvreConfig):
+    """The dog-leg and its speed (:class:`~atmexp.models.manoeuvre.ManoeuvreConfig`)."""
 
     name: str = "exclusive_avoidance"
-    offset_nm: float = DELTA_X_NM
-    angle_deg: float = 30.0
-    speed: str = "trajectories"
-    speed_kt: float = 480.0
-    consistency_weight: float = 1.0
 
 
 def designation_key(k: int) -> str:

@@ -91,6 +91,21 @@ def extra_path_nm(offset_nm: float = DELTA_X_NM, angle_deg: float = 30.0) -> flo
     return 2.0 * offset_nm * math.tan(math.radians(angle_deg) / 2.0)
 
 
+@dataclass
+class ManoeuvreConfig:
+    """``offset_nm``, ``angle_deg``: the dog-leg (w, β); ``speed``: trajectories (the dataset's
+    ground speed at each conflict, when the instance is one of its components) | constant;
+    ``speed_kt``: the constant (and fallback) ground speed; ``consistency_weight``:
+    λ_consistency / λ_conflict (≥ 1)."""
+
+    name: str = ""
+    offset_nm: float = DELTA_X_NM
+    angle_deg: float = 30.0
+    speed: str = "trajectories"
+    speed_kt: float = 480.0
+    consistency_weight: float = 1.0
+
+
 def manoeuvre_minutes(extra_nm: float, speed_kt: float) -> float:
     """The time the extra path takes at ``speed_kt``, minutes."""
     return 60.0 * extra_nm / speed_kt
