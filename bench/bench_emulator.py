@@ -3,7 +3,7 @@
 Usage::
 
     python bench/bench_emulator.py [--day PATH] [--target NAME ...] [--reads 10000]
-                                   [--rate-reads 1024] [--repeat 3] [--no-reference] [--json]
+                                   [--rate-reads 2000] [--repeat 3] [--no-reference] [--json]
 
 The instance is the shipped day's component at d_max = 18 whose one-hot QUBO (Δd = 6, d_max = 18)
 is closest to 200 logical qubits (the study's Table II instance is 50 flights, 104 conflicts, 200
@@ -21,9 +21,13 @@ embedded (best of ``--tries`` minorminer tries, default 1) on the first ``--targ
    - dwave-samplers ``SimulatedAnnealingSampler`` (the named baseline: single-spin Metropolis in
      C++, one thread) with the same number of sweeps, qubits per sweep.
 
-   ``ratio_to_sa`` is the default emulator's rate over SA's (goal ≥ 10).
+   ``ratio_to_sa`` is the default emulator's rate over SA's (goal ≥ 10). ``--rate-reads`` defaults
+   to 2,000 reads, 20 programmings of 100: each thread then gets the same number of whole
+   batches, so the rate is the sustained one (at 1,024 reads, 11 batches on 2 threads, one thread
+   idles for a batch and the rate reads some 15 % lower).
 2. **Wall time of ``--reads`` emulator reads** at the default 20 µs anneal, the emulator call alone
-   (``wall_s``, goal ≤ ``qpu_access_time_s``, the emulated QPU's own time for those reads) and
+   (``wall_s``, the best of ``--repeat`` calls as for the rates, with every call's time in
+   ``wall_s_calls``; goal ≤ ``qpu_access_time_s``, the emulated QPU's own time for those reads) and
    under ``FixedEmbeddingComposite`` with minimize-energy unembedding.
 3. **Same physics** (unless ``--no-reference``): p of the ``--reads`` reads against the exact
    optimum, for the compiled kernel and the numpy reference kernel, with 95 % bootstrap intervals.
@@ -121,7 +125,7 @@ def main() -> int:
     ap.add_argument("--target", action="append", default=None,
                     help="hardware target(s) tried in order until one embeds (default: chimera_c16, pegasus_p16)")
     ap.add_argument("--reads", type=int, default=10_000)
-    ap.add_argument("--rate-reads", type=int, default=1024)
+    ap.add_argument("--rate-reads", type=int, default=2000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--tries", type=int, default=1, help="minorminer tries (the study kept the best of 5)")
     ap.add_argument("--no-reference", action="store_true", help="skip part 3 (the numpy kernel's 10^4 reads)")
@@ -187,12 +191,16 @@ def main() -> int:
         say(f"   {label:<48} {rate[label] / 1e6:7.1f} M/s  ({per_read[label]} updates/read, {best[label]:.2f} s)"
             + ("" if label == sa_label else f"  ratio to SA {rate[label] / rate[sa_label]:.2f}"))
 
-    t0 = time.perf_counter()
-    ss = emulator.sample(model, num_reads=args.reads, annealing_time=20.0, seed=7)
-    wall = time.perf_counter() - t0
+    calls = []
+    for rep in range(args.repeat):
+        t0 = time.perf_counter()
+        ss = emulator.sample(model, num_reads=args.reads, annealing_time=20.0, seed=7)
+        calls.append(time.perf_counter() - t0)
+    wall = min(calls)
     access = ss.info["timing"]["qpu_access_time"] / 1e6
     say(f"\n2. {args.reads} emulator reads, 20 µs anneal ({sweeps} sweeps): {wall:.2f} s wall "
-        f"({wall / args.reads * 1e3:.3f} ms/read); emulated qpu_access_time {access:.3f} s "
+        f"({wall / args.reads * 1e3:.3f} ms/read; best of {args.repeat}: "
+        f"{', '.join(f'{c:.2f}' for c in calls)} s); emulated qpu_access_time {access:.3f} s "
         f"(wall / access = {wall / access:.2f})")
     spin = q.bqm.spin
     t0 = time.perf_counter()
@@ -209,7 +217,7 @@ def main() -> int:
         "updates_per_s_emulator": rate[default], "updates_per_s_sa": rate[sa_label],
         "ratio_to_sa": rate[default] / rate[sa_label],
         "updates_per_s": {label: rate[label] for label in best},
-        "reads": args.reads, "wall_s": wall, "qpu_access_time_s": access, "composite_wall_s": composite,
+        "reads": args.reads, "wall_s": wall, "wall_s_calls": calls, "qpu_access_time_s": access, "composite_wall_s": composite,
         "machine": facts,
     }
     if not args.no_reference:

@@ -285,3 +285,18 @@ def test_compiled_kernel_agrees_with_the_numpy_reference(one_hot_embedded):
 def test_unknown_kernel_lists_the_allowed_ones():
     with pytest.raises(ValueError, match="allowed values: numba, numpy"):
         QpuEmulatorSampler(CHIMERA, kernel="fortran")
+
+
+@pytest.mark.parametrize("low", [-1, 0])
+def test_histogram_is_numpys_unique_of_rows(low):
+    from atmexp.solvers.emulator import _histogram
+
+    rng = np.random.default_rng(3)
+    for width in (1, 7, 8, 9, 61):
+        rows = rng.choice(np.array([low, 1], np.int8), size=(12, width))
+        states = rows[rng.integers(0, 12, 400)]
+        got, counts = _histogram(states)
+        want, want_counts = np.unique(states, axis=0, return_counts=True)
+        assert np.array_equal(got, want) and np.array_equal(counts, want_counts)
+    got, counts = _histogram(np.zeros((5, 0), np.int8))
+    assert got.shape == (1, 0) and counts.tolist() == [5]

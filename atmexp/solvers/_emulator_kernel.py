@@ -122,13 +122,13 @@ def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
 
 
 @numba.njit(cache=True, nogil=True)
-def _flip_qubit(Si, g, c, s0, s1, s2, s3):
-    """Per read r: the move is taken with P = 2^min(0, c·gain), gain = g[r]·Si[r] for a qubit
-    (g its field; ``Si`` flipped in place) or g[r] for a cluster (``cluster``; g[r] becomes the
-    sign, −1 taken, +1 not)."""
+def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
+    """Per read r: flip S[i, r] with P = 2^min(0, c·g[r]·S[i, r]), g the qubit's field. Rows are
+    indexed rather than sliced: a view per move costs its reference counting in the hot loop."""
     for r in range(g.shape[0]):
         x = c * g[r]
-        x *= Si[r]
+        si = S[i, r]
+        x *= si
         x = min(x, np.float32(0.0))
         x = max(x, np.float32(-25.0))
         k = np.int32(np.floor(x + np.float32(0.5)))
@@ -151,14 +151,13 @@ def _flip_qubit(Si, g, c, s0, s1, s2, s3):
         s0[r], s1[r], s2[r] = a0, a1, a2
         s3[r] = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
         take = np.float32(np.int32(out >> np.uint32(8))) + np.float32(1.0) <= thr
-        Si[r] = -Si[r] if take else Si[r]
+        S[i, r] = -si if take else si
 
 
 @numba.njit(cache=True, nogil=True)
 def _cluster_sign(g, c, s0, s1, s2, s3):
-    """Per read r: the move is taken with P = 2^min(0, c·gain), gain = g[r]·Si[r] for a qubit
-    (g its field; ``Si`` flipped in place) or g[r] for a cluster (``cluster``; g[r] becomes the
-    sign, −1 taken, +1 not)."""
+    """Per read r: the cluster move with gain g[r] is taken with P = 2^min(0, c·g[r]); g[r] becomes
+    the sign to multiply the cluster's spins by (−1 taken, +1 not)."""
     for r in range(g.shape[0]):
         x = c * g[r]
         x = min(x, np.float32(0.0))
@@ -205,20 +204,20 @@ def _qubit_field(S, H, J, i, ptr, nbr, eid, field):
 
 
 @numba.njit(cache=True, nogil=True)
-def _outer_field(S, J, field, iptr, inbr, ieid, m, out):
-    """out = field − Σ_{j in the cluster} J̃_ij s_j: member m's field from outside its cluster."""
+def _outer_field(S, J, field, iptr, inbr, ieid, m, out, o):
+    """out[o] = field − Σ_{j in the cluster} J̃_ij s_j: member m's field from outside its cluster."""
     R = field.shape[0]
     for r in range(R):
-        out[r] = field[r]
+        out[o, r] = field[r]
     for k in range(iptr[m], iptr[m + 1], 2):
         j0, j1 = inbr[k], inbr[k + 1]
         w0, w1 = J[ieid[k]], J[ieid[k + 1]]
         for r in range(R):
-            out[r] -= w0 * S[j0, r] + w1 * S[j1, r]
+            out[o, r] -= w0 * S[j0, r] + w1 * S[j1, r]
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3):
+def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3, scratch):
     """Anneal the ±1 float32 state ``S`` in place through ``betas``, for reads that share one
     programming.
 
@@ -227,15 +226,12 @@ def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free,
     ``ptr[i]:ptr[i+1]`` (padded to 6 + a multiple of 4 with zero terms). Cluster q's qubits are
     ``members[cptr[q]:cptr[q+1]]``; member m's couplers inside its cluster are ``inbr``/``ieid``
     over ``iptr[m]:iptr[m+1]`` (padded to a multiple of 2). ``free``: the qubits in no cluster.
-    ``s0..s3``: the reads' generators (advanced).
+    ``s0..s3``: the reads' generators (advanced). ``scratch`` ((2 + largest cluster) × R): the
+    field, the cluster gain and the members' outer fields, passed in rather than allocated here so
+    that the caller can give each thread cache lines of its own.
     """
     R = S.shape[1]
-    field = np.empty(R, np.float32)
-    gain = np.empty(R, np.float32)
-    biggest = 0
-    for q in range(cptr.shape[0] - 1):
-        biggest = max(biggest, cptr[q + 1] - cptr[q])
-    outer = np.empty((max(biggest, 1), R), np.float32)
+    field, gain, outer = scratch[0], scratch[1], scratch[2:]
     for t in range(betas.shape[0]):
         c = np.float32(2.0 * betas[t] * LOG2E)
         for q in range(cptr.shape[0] - 1):
@@ -245,23 +241,23 @@ def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free,
             for m in range(cptr[q], cptr[q + 1]):
                 i = members[m]
                 _qubit_field(S, H, J, i, ptr, nbr, eid, field)
-                _outer_field(S, J, field, iptr, inbr, ieid, m, outer[m - cptr[q]])
-                _flip_qubit(S[i], field, c, s0, s1, s2, s3)
+                _outer_field(S, J, field, iptr, inbr, ieid, m, outer, m - cptr[q])
+                _flip_qubit(S, i, field, c, s0, s1, s2, s3)
             for r in range(R):
                 gain[r] = 0.0
             for m in range(cptr[q], cptr[q + 1]):
-                Si, Oi = S[members[m]], outer[m - cptr[q]]
+                i, o = members[m], m - cptr[q]
                 for r in range(R):
-                    gain[r] += Si[r] * Oi[r]
+                    gain[r] += S[i, r] * outer[o, r]
             _cluster_sign(gain, c, s0, s1, s2, s3)
             for m in range(cptr[q], cptr[q + 1]):
-                Si = S[members[m]]
+                i = members[m]
                 for r in range(R):
-                    Si[r] *= gain[r]
+                    S[i, r] *= gain[r]
         for f in range(free.shape[0]):
             i = free[f]
             _qubit_field(S, H, J, i, ptr, nbr, eid, field)
-            _flip_qubit(S[i], field, c, s0, s1, s2, s3)
+            _flip_qubit(S, i, field, c, s0, s1, s2, s3)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -282,28 +278,24 @@ def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
 
 
 @numba.njit(cache=True, nogil=True)
-def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, out):
+def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, out, o):
     """:func:`_outer_field` with couplings per read ``JR``."""
     R = field.shape[0]
     for r in range(R):
-        out[r] = field[r]
+        out[o, r] = field[r]
     for k in range(iptr[m], iptr[m + 1], 2):
         j0, j1 = inbr[k], inbr[k + 1]
         e0, e1 = ieid[k], ieid[k + 1]
         for r in range(R):
-            out[r] -= JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r]
+            out[o, r] -= JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r]
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_per_read(S, H, JR, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3):
+def anneal_per_read(S, H, JR, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
+                    scratch):
     """:func:`anneal_shared` with couplings per read: ``JR`` ((E + 1) × R, row E zeros)."""
     R = S.shape[1]
-    field = np.empty(R, np.float32)
-    gain = np.empty(R, np.float32)
-    biggest = 0
-    for q in range(cptr.shape[0] - 1):
-        biggest = max(biggest, cptr[q + 1] - cptr[q])
-    outer = np.empty((max(biggest, 1), R), np.float32)
+    field, gain, outer = scratch[0], scratch[1], scratch[2:]
     for t in range(betas.shape[0]):
         c = np.float32(2.0 * betas[t] * LOG2E)
         for q in range(cptr.shape[0] - 1):
@@ -313,23 +305,23 @@ def anneal_per_read(S, H, JR, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, fr
             for m in range(cptr[q], cptr[q + 1]):
                 i = members[m]
                 _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field)
-                _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer[m - cptr[q]])
-                _flip_qubit(S[i], field, c, s0, s1, s2, s3)
+                _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer, m - cptr[q])
+                _flip_qubit(S, i, field, c, s0, s1, s2, s3)
             for r in range(R):
                 gain[r] = 0.0
             for m in range(cptr[q], cptr[q + 1]):
-                Si, Oi = S[members[m]], outer[m - cptr[q]]
+                i, o = members[m], m - cptr[q]
                 for r in range(R):
-                    gain[r] += Si[r] * Oi[r]
+                    gain[r] += S[i, r] * outer[o, r]
             _cluster_sign(gain, c, s0, s1, s2, s3)
             for m in range(cptr[q], cptr[q + 1]):
-                Si = S[members[m]]
+                i = members[m]
                 for r in range(R):
-                    Si[r] *= gain[r]
+                    S[i, r] *= gain[r]
         for f in range(free.shape[0]):
             i = free[f]
             _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field)
-            _flip_qubit(S[i], field, c, s0, s1, s2, s3)
+            _flip_qubit(S, i, field, c, s0, s1, s2, s3)
 
 
 def _pad4(rows: list[tuple[np.ndarray, ...]], fill: list[int], *, first: int = 4,

@@ -14,13 +14,17 @@ from __future__ import annotations
 import os
 import sys
 
-if "NUMBA_CPU_FEATURES" not in os.environ and "numba" not in sys.modules:
-    import llvmlite.binding as _llvm
+import llvmlite.binding as _llvm
 
-    _features = _llvm.get_host_cpu_features()
-    if _features.get("avx512f"):
-        os.environ["NUMBA_CPU_FEATURES"] = _features.flatten() + ",-prefer-256-bit"
+_features = _llvm.get_host_cpu_features()
+if "NUMBA_CPU_FEATURES" not in os.environ and "numba" not in sys.modules and _features.get("avx512f"):
+    os.environ["NUMBA_CPU_FEATURES"] = _features.flatten() + ",-prefer-256-bit"
+
+#: float32 lanes of one SIMD register as compiled here. Batches are padded to a multiple of it:
+#: a loop over the reads then has no scalar remainder, which at 100 reads per programming cost
+#: more than the 12 padding lanes of 112 do (``bench/bench_emulator.py``).
+SIMD_LANES = 16 if "-prefer-256-bit" in os.environ.get("NUMBA_CPU_FEATURES", "") else 8
 
 import numba  # noqa: E402
 
-__all__ = ["numba"]
+__all__ = ["SIMD_LANES", "numba"]

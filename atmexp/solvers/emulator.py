@@ -120,7 +120,8 @@ Defaults and why
   ``chains`` then.
 - ``batch_size = 128``: reads annealed together. With the compiled kernel a batch never spans two
   programmings (its reads share their couplings), so at the default 100 reads per programming a
-  batch is one programming, padded to 104 lanes; it only sets speed and memory (about
+  batch is one programming, padded to the SIMD width (112 lanes with AVX-512, 104 with AVX2); it
+  only sets speed and memory (about
   8·qubits·batch_size bytes). The numpy kernel used 256 (pass it to reproduce its old samples).
 - ``kernel = "numba"``: see *Implementation*.
 
@@ -442,18 +443,32 @@ def _order(spin: dimod.BinaryQuadraticModel, *, scale: float, chains_idx: list[n
                     ordered, sizes)
 
 
-_LANES = 8  # batches are padded to a multiple of the SIMD width (float32 lanes of AVX2)
 _PAD_READ = 1 << 62  # generator ids of padding lanes, apart from every real read's
 
 
-def _aligned(shape: tuple[int, int]) -> np.ndarray:
-    """An uninitialised C-contiguous float32 array starting on a 64-byte boundary: with rows of a
-    multiple of 8 floats every row is 32-byte aligned, so no AVX load straddles a cache line
-    (numpy only promises 16-byte alignment)."""
-    size = shape[0] * shape[1]
-    buf = np.empty(size + 16, np.float32)
-    start = (-buf.ctypes.data % 64) // 4
-    return buf[start:start + size].reshape(shape)
+def _aligned(shape: tuple[int, ...], dtype=np.float32) -> np.ndarray:
+    """An uninitialised C-contiguous array on cache lines of its own: it starts on a 64-byte
+    boundary (numpy only promises 16), so with rows of a multiple of 16 floats no SIMD load
+    straddles a line, and no other allocation shares a line with it. The second matters: two
+    threads whose small generator arrays came out of numpy's cache next to each other wrote to the
+    same lines on every move, and each batch took 1.6× as long (false sharing)."""
+    nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+    buf = np.empty(nbytes + 128, np.uint8)
+    start = -buf.ctypes.data % 64
+    return buf[start:start + nbytes].view(dtype).reshape(shape)
+
+
+def _histogram(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(states, axis=0, return_counts=True)`` for rows of ±1 or 0/1: the same rows in the
+    same order. Rows packed to bits (first variable the most significant) compare as bytes exactly
+    as the rows compare lexicographically, and sorting them as opaque keys of 1/8 the size is some
+    100× faster than numpy's sort of structured rows (1 s for 10^4 reads of 1,015 qubits)."""
+    if states.shape[1] == 0:
+        return states[:1], np.array([len(states)], np.int64)
+    packed = np.packbits(states > 0, axis=1)
+    keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
+    _, first, counts = np.unique(keys, return_index=True, return_counts=True)
+    return states[first], counts
 
 
 def _batches(num_reads: int, settings: EmulatorSettings) -> list[tuple[int, int, int]]:
@@ -478,6 +493,7 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
     read's random streams are its own (:mod:`atmexp.solvers._emulator_kernel`), so neither the
     batching nor the thread count changes a sample."""
     from atmexp.solvers import _emulator_kernel as kern
+    from atmexp.solvers._numba import SIMD_LANES
 
     s = settings
     n, E = len(model.h), len(model.j)
@@ -498,10 +514,10 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
 
     def run(batch: tuple[int, int, int]) -> None:
         first, reads, programming = batch
-        R = -(-reads // _LANES) * _LANES
+        R = -(-reads // SIMD_LANES) * SIMD_LANES
         S = _aligned((n + 1, R))
         H = _aligned((n, R))
-        gens = [np.empty(R, np.uint32) for _ in range(4)]
+        gens = list(_aligned((4, R), np.uint32))
         if h_call is not None:
             H[:] = h_call[:, None]
         kern.start_batch(key_reads, first, S[:, :reads], H[:, :reads], model.h, sigma_h, h_call is not None,
@@ -509,13 +525,14 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
         if R > reads:  # padding lanes: annealed and discarded
             kern.start_batch(key_reads, _PAD_READ + first, S[:, reads:], H[:, reads:], model.h, sigma_h,
                              h_call is not None, *(g[reads:] for g in gens))
+        scratch = _aligned((2 + max(model.max_cluster_size, 1), R))
         if programming >= 0:
-            kern.anneal_shared(S, H, couplings(programming), *index, betas, *gens)
+            kern.anneal_shared(S, H, couplings(programming), *index, betas, *gens, scratch)
         else:
             JR = np.zeros((E + 1, R), np.float32)
             for lane in range(R):
                 JR[:, lane] = couplings(first + lane if lane < reads else _PAD_READ + first + lane)
-            kern.anneal_per_read(S, H, JR, *index, betas, *gens)
+            kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
         out[first:first + reads] = S[:n, :reads].T
 
     batches = _batches(num_reads, s)
@@ -717,7 +734,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             states = (states + 1) // 2
         occurrences = np.ones(num_reads, dtype=np.int64)
         if answer_mode == "histogram" and num_reads > 1:
-            states, occurrences = np.unique(states, axis=0, return_counts=True)
+            states, occurrences = _histogram(states)
         energies = bqm.energies((states, labels))
         if answer_mode == "histogram":
             order = np.argsort(energies, kind="stable")
