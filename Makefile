@@ -5,11 +5,14 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 MLFLOW_DB := sqlite:///$(CURDIR)/outputs/mlflow.db
 
+UI_PORT ?= 5000
 SERVER_PORT ?= 5001
 # A PostgreSQL backend instead: make server SERVER_BACKEND=postgresql://user:pass@localhost/mlflow
 SERVER_BACKEND ?= sqlite:///$(CURDIR)/outputs/server/mlflow.db
+# Where the server keeps artifacts (a server of its own elsewhere: make server SERVER_ARTIFACTS=/abs/dir)
+SERVER_ARTIFACTS ?= $(CURDIR)/outputs/server/artifacts
 
-.PHONY: install run test test-all ui server bench clean
+.PHONY: install run test test-all ui server postgres ray bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -31,12 +34,32 @@ test-all: install
 	$(BIN)/python -m pytest -q -m "slow or not slow"
 
 ui: install
-	$(BIN)/mlflow ui --backend-store-uri $(MLFLOW_DB) --host 127.0.0.1 --port 5000
+	$(BIN)/python -m atmexp.tracking.ui --backend-store-uri $(MLFLOW_DB) --host 127.0.0.1 --port $(UI_PORT)
 
 server: install
-	mkdir -p outputs/server/artifacts
-	$(BIN)/mlflow server --backend-store-uri $(SERVER_BACKEND) --artifacts-destination $(CURDIR)/outputs/server/artifacts \
+	mkdir -p outputs/server '$(SERVER_ARTIFACTS)'
+	$(BIN)/mlflow server --backend-store-uri '$(SERVER_BACKEND)' --artifacts-destination '$(SERVER_ARTIFACTS)' \
 		--host 127.0.0.1 --port $(SERVER_PORT)
+
+# PostgreSQL for `make server SERVER_BACKEND=postgresql://...`: Debian's server package (apt-get, as
+# root, once) and the driver (psycopg2-binary, the extra `postgres`) in .venv. Safe to rerun.
+postgres: $(VENV)/.postgres-stamp
+	@if dpkg-query -W -f='$${Status}' postgresql 2>/dev/null | grep -q 'install ok installed'; then \
+		echo "postgresql: installed"; \
+	else \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends postgresql; \
+	fi
+
+$(VENV)/.postgres-stamp: pyproject.toml $(STAMP)
+	$(BIN)/python -m pip install -q -e '.[postgres]'
+	touch $@
+
+# Ray into .venv (the extra `ray`), for `hydra/launcher=atmexp_ray`. Safe to rerun.
+ray: $(VENV)/.ray-stamp
+
+$(VENV)/.ray-stamp: pyproject.toml $(STAMP)
+	$(BIN)/python -m pip install -q -e '.[ray]'
+	touch $@
 
 bench: install
 	@for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done

@@ -17,27 +17,16 @@ import tempfile
 from pathlib import Path
 
 from atmexp.metrics.aggregate import grouped, to_csv
+from atmexp.tracking.names import swept_keys
 from atmexp.tracking.run import RunRecorder
+from atmexp.tracking.store import client_for
 from atmexp.tracking.sweep import ParentRef, fetch_artifact, latest_children, run_row
 
 log = logging.getLogger(__name__)
 
 
-def swept_keys(overrides: list[str], sweeper_params: dict | None) -> list[str]:
-    """Keys whose override lists several values (``a=1,2``, ``range(…)``, ``choice(…)``)."""
-    keys = []
-    for o in overrides:
-        key, _, value = o.lstrip("+~").partition("=")
-        if "," in value or value.startswith(("range(", "choice(", "glob(")):
-            keys.append(key)
-    keys.extend(k for k in (sweeper_params or {}) if k not in keys)
-    return keys
-
-
 def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[str], sweeper_params: dict | None) -> dict:
     """Compute and log the aggregate on the parent run; returns counts for the log line."""
-    from mlflow.tracking import MlflowClient
-
     runs = latest_children(ref)
     rows = [run_row(r) for r in runs]
     # The study's instance sets exclude trivial components (conflict-free without delays).
@@ -45,7 +34,7 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
     agg = dict(aggregate or {})
     by = list(agg.get("group_by") or swept_keys(overrides, sweeper_params))
     metric_names = list(agg.get("metrics") or _shared_metrics(runs))
-    rec = RunRecorder(MlflowClient(ref.tracking_uri), ref.run_id)
+    rec = RunRecorder(client_for(ref.tracking_uri), ref.run_id)
     rec.log_text(to_csv(rows), "summary.csv")
     groups = grouped(finished, by=by, metrics=metric_names) if finished else []
     if groups:
@@ -68,6 +57,37 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
                 rec.log_text(to_csv(table), f"{name}.csv")
     rec.set_tags({"aggregate_group_by": ",".join(by) or "(none)", "aggregate_figure": figure or "(none)"})
     return {"jobs": len(rows), "finished": len(finished)}
+
+
+#: The metrics every sweep's parent summarises over its FINISHED children, whatever the experiment.
+PARENT_METRICS = ("success_probability", "t99_us")
+
+
+def parent_metrics(runs) -> dict[str, float]:
+    """The sweep at a glance, as metrics of its parent so that sweeps compare in the runs table:
+    ``children_<status>`` counts (``children_finished`` and ``children_failed`` always), and the
+    median, 35 % and 65 % (``_median``, ``_p35``, ``_p65``) of each of :data:`PARENT_METRICS` over
+    the FINISHED children that logged it. An infinite T99 (no success) counts as the largest value;
+    a percentile that lands on it is logged as NaN, which every store can hold."""
+    import numpy as np
+
+    from atmexp.tracking.run import finite_or_nan
+
+    out: dict[str, float] = {"children_finished": 0.0, "children_failed": 0.0}
+    for run in runs:
+        key = f"children_{run.info.status.lower()}"
+        out[key] = out.get(key, 0.0) + 1.0
+    finished = [r for r in runs if r.info.status == "FINISHED"]
+    for name in PARENT_METRICS:
+        values = np.array([r.data.metrics[name] for r in finished if name in r.data.metrics], dtype=float)
+        values = values[~np.isnan(values)]
+        if len(values):
+            with np.errstate(invalid="ignore"):  # inf − inf between two infinite T99s: NaN, as meant
+                lo, med, hi = np.percentile(values, [35.0, 50.0, 65.0])
+            out.update({f"{name}_median": finite_or_nan(float(med)), f"{name}_p35": finite_or_nan(float(lo)),
+                        f"{name}_p65": finite_or_nan(float(hi))})
+        out[f"{name}_n"] = float(len(values))
+    return out
 
 
 def _shared_metrics(runs) -> list[str]:

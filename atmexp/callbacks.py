@@ -2,8 +2,11 @@
 
 ``on_multirun_start`` runs once in the launching process, before any job: it creates the store and
 the experiment (so parallel jobs never race to create a SQLite store) and opens the parent run.
-``on_multirun_end`` closes it, counts the children by status and, when any job failed, says so
-and exits with code 1 after every job has finished.
+``on_multirun_end`` aggregates the children onto it (:mod:`atmexp.aggregation`: CSVs, the
+experiment's figure, and the metrics every parent has), closes it and, when any job failed, says so
+and exits with code 1 after every job has finished. The parent is named after the experiment or
+the swept overrides (:mod:`atmexp.tracking.names`); the swept keys go to the jobs with the parent's
+id, and name each child.
 """
 
 from __future__ import annotations
@@ -16,8 +19,10 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from atmexp.aggregation import parent_metrics
 from atmexp.fingerprint import NON_RESULT_KEYS
 from atmexp.fingerprint import fingerprint
+from atmexp.tracking.names import DEFAULT_EXPERIMENT, swept_keys, sweep_run_name
 from atmexp.tracking.sweep import close_parent, latest_children, open_parent, read_parent_ref, write_parent_ref
 
 log = logging.getLogger("atmexp")
@@ -29,20 +34,26 @@ def _plain(node) -> dict:
 
 def sweep_fingerprint(config: DictConfig) -> str:
     """What makes two sweeps "the same command": the base config (minus recording keys), the
-    command-line overrides and the sweeper's declared parameters."""
-    base = OmegaConf.to_container(config, resolve=False)
+    command-line overrides, the sweeper's declared parameters and, for a sweeper other than Hydra's
+    basic one, its settings other than n_trials, n_jobs and storage."""
+    base = OmegaConf.to_container(config, resolve=False, enum_to_str=True)
     hydra_cfg = base.pop("hydra", {})
     overrides = [
         o for o in hydra_cfg.get("overrides", {}).get("task", [])
         if o.lstrip("+~").split("=", 1)[0].split(".", 1)[0] not in NON_RESULT_KEYS
     ]
-    return fingerprint(
-        {
-            "config": {k: v for k, v in base.items() if k not in NON_RESULT_KEYS},
-            "overrides": sorted(overrides),
-            "sweeper_params": hydra_cfg.get("sweeper", {}).get("params"),
-        }
-    )
+    sweeper = dict(hydra_cfg.get("sweeper", {}))
+    identity = {
+        "config": {k: v for k, v in base.items() if k not in NON_RESULT_KEYS},
+        "overrides": sorted(overrides),
+        "sweeper_params": sweeper.get("params"),
+    }
+    if "BasicSweeper" not in str(sweeper.get("_target_", "BasicSweeper")):
+        # a searching sweeper's objective and sampler make another sweep; how many trials, how many
+        # at once and where the study is kept do not (a larger n_trials extends the same sweep)
+        identity["sweeper"] = {k: v for k, v in sweeper.items()
+                               if k not in ("params", "n_trials", "n_jobs", "storage")}
+    return fingerprint(identity)
 
 
 class MlflowSweepCallback(Callback):
@@ -50,18 +61,32 @@ class MlflowSweepCallback(Callback):
         sweep_dir = Path(config.hydra.sweep.dir)
         overrides = list(config.hydra.overrides.task)
         trk = config.tracking
-        ref, resumed = open_parent(
+        swept = swept_keys(overrides, _plain(config.hydra.sweeper.get("params")))
+        experiment = trk.experiment if trk.experiment != DEFAULT_EXPERIMENT else None
+        try:
+            ref, resumed = self._open(config, sweep_dir, overrides, swept, experiment)
+        except Exception as exc:
+            # Hydra only warns about a callback's exception and would run every job unrecorded
+            print(f"atmexp: error: cannot open the sweep's parent run in tracking.uri={trk.uri}: "
+                  f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
+            sys.exit(2)
+        write_parent_ref(sweep_dir, ref)
+        log.info("sweep parent run %s in %s%s", ref.run_id, trk.uri, " (resumed)" if resumed else "")
+
+    @staticmethod
+    def _open(config: DictConfig, sweep_dir: Path, overrides: list[str], swept: list[str], experiment: str | None):
+        trk = config.tracking
+        return open_parent(
             trk.uri,
             trk.experiment,
             artifact_location=trk.get("artifact_location"),
-            run_name=trk.get("run_name") or f"sweep {sweep_dir.name}",
+            run_name=trk.get("run_name") or sweep_run_name(overrides, swept=swept, experiment=experiment),
             tags={"sweep_dir": str(sweep_dir)},
             params={"sweep.overrides": " ".join(overrides) or "(none)", "task.name": config.task.name},
             sweep_fingerprint=sweep_fingerprint(config),
+            swept=tuple(swept),
             resume=not config.get("force", False),
         )
-        write_parent_ref(sweep_dir, ref)
-        log.info("sweep parent run %s in %s%s", ref.run_id, trk.uri, " (resumed)" if resumed else "")
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         ref = read_parent_ref(Path(config.hydra.sweep.dir))
@@ -85,7 +110,7 @@ class MlflowSweepCallback(Callback):
             counts[run.info.status] = counts.get(run.info.status, 0) + 1
         tags = {f"children_{s.lower()}": str(n) for s, n in counts.items()}
         tags["children"] = str(len(latest))
-        close_parent(ref, tags=tags)
+        close_parent(ref, tags=tags, metrics=parent_metrics(latest))
         summary = ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) or "no jobs"
         failed = counts.get("FAILED", 0) + counts.get("KILLED", 0)
         if failed:

@@ -64,6 +64,7 @@ def run_job(cfg: DictConfig) -> dict | None:
 
         settings = OmegaConf.to_object(cfg)
         result = TASKS.get(cfg.task.name)(settings, rec)
+        rec.finish()  # waits for the run's queued writes (atmexp.tracking.deferred); raises a failed one
     except KeyboardInterrupt as exc:
         rec.fail(exc, status="KILLED")
         raise
@@ -79,7 +80,6 @@ def run_job(cfg: DictConfig) -> dict | None:
             raise
         log.exception("job failed")
         return None
-    rec.finish()
     log.info("run %s FINISHED", rec.run_id)
     return result
 
@@ -92,8 +92,9 @@ def _finished_in_sweep(sweep_dir: Path | None, fp: str):
 
 
 def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | None, fingerprint: str):
-    from atmexp.tracking.job import open_job_run
-    from atmexp.tracking.sweep import FINGERPRINT_TAG
+    from atmexp.tracking.deferred import DeferredRecorder
+    from atmexp.tracking.names import job_run_name
+    from atmexp.tracking.sweep import FINGERPRINT_TAG, read_parent_ref
 
     trk = cfg.get("tracking") or {}
     uri = None if OmegaConf.is_missing(trk, "uri") else trk.get("uri")
@@ -103,22 +104,37 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
             "encoding": str(OmegaConf.select(cfg, "encoding.name", default="?"))}
     if _samples(task):
         tags["device_kind"] = device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
+    run_name = trk.get("run_name")
     if hc is not None:
-        tags["hydra_overrides"] = " ".join(hc.overrides.task) or "(none)"
+        overrides = list(hc.overrides.task)
+        tags["hydra_overrides"] = " ".join(overrides) or "(none)"
+        fallback = task
         if hc.mode == RunMode.MULTIRUN:
             tags["hydra_job_num"] = str(hc.job.num)
-    return open_job_run(
+            fallback = f"job {hc.job.num}"
+        if not run_name:
+            parent = read_parent_ref(sweep_dir) if sweep_dir else None
+            run_name = job_run_name(overrides, swept=parent.swept if parent else (), fallback=fallback)
+    opening = dict(
         config=OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False),
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
         tracking_uri=uri,
         experiment=trk.get("experiment") or "atmexp",
         artifact_location=trk.get("artifact_location"),
-        run_name=trk.get("run_name"),
+        run_name=run_name,
         tags=tags,
         root=project_root(),
         sweep_dir=sweep_dir,
         hydra_dir=output_dir / ".hydra" if output_dir else None,
     )
+
+    def open_run():
+        from atmexp.tracking.job import open_job_run
+
+        return open_job_run(**opening)
+
+    # MLflow loads and opens the run while the job starts its first stage (about 2 s on 2 cores)
+    return DeferredRecorder(open_run)
 
 
 def _samples(task: str) -> bool:

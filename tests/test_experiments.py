@@ -28,7 +28,7 @@ STUDY = ["fig02_components", "fig03_size_histograms", "fig04_degree", "fig05_deg
 
 
 APPENDIX = ["encodings_compare", "models_compare"]  # beyond the study's figures: its appendix
-BEYOND = ["tts_compare"]  # the study's questions asked of more solvers
+BEYOND = ["tts_compare", "tune_chain_strength"]  # the study's questions asked of more solvers, or searched
 
 
 def test_one_experiment_per_study_result():
@@ -188,6 +188,7 @@ def test_shrunk_models_compare_leaves_table_and_figure(module_cli):
         assert int(row["feasible"]) == sum(np.isfinite(k.data.metrics.get("optimal_total_delay", np.nan)) for k in mine)
 
 
+@pytest.mark.slow  # 35 s: the fast suite keeps within its 10 minutes (make test-all runs it)
 def test_shrunk_tts_compare_leaves_table_and_figure(module_cli):
     """Three components, every solver: each child's TTS99 in sweeps is R99 times its sweeps per read
     (tabu does not sweep: NaN), its wall-clock TTS99 lies in its interval, and the parent holds the

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 import minorminer
 import networkx as nx
 import numpy as np
+
+from atmexp.progress import progress as progress_of
 from dwave.embedding import is_valid_embedding
-from tqdm import tqdm
 
 from atmexp.fingerprint import fingerprint
 
@@ -92,11 +93,12 @@ def find_embedding(
     seed: int,
     progress: bool = False,
 ) -> Embedding:
-    """Best of ``tries`` minorminer embeddings of ``source`` into ``target``."""
+    """Best of ``tries`` minorminer embeddings of ``source`` into ``target`` (with ``progress``,
+    a bar or log lines per try: :func:`atmexp.progress.progress`)."""
     seeds = np.random.SeedSequence(seed).generate_state(tries, dtype=np.uint32)
     records: list[EmbeddingTry] = []
     best: dict | None = None
-    for s in tqdm(seeds, desc=f"embedding on {target_name}", unit="try", disable=not progress, leave=False):
+    for s in progress_of(seeds, desc=f"embedding on {target_name}", unit="try") if progress else seeds:
         t0 = time.perf_counter()
         emb = minorminer.find_embedding(source, target, random_seed=int(s), timeout=timeout_s)
         elapsed = time.perf_counter() - t0

@@ -50,7 +50,6 @@ delay step's energy λ_delay Δ_d / s (default 1 %), which keeps the weights exa
 from __future__ import annotations
 
 import math
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -60,6 +59,7 @@ import numpy as np
 from pysat.examples.rc2 import RC2Stratified
 
 from atmexp.exact.delay_maxsat import solve_delays
+from atmexp.progress import progress as progress_of
 from atmexp.exact.qubo_maxsat import compute_within, qubo_wcnf
 from atmexp.exact.reference import certify
 from atmexp.instances.instance import Instance
@@ -327,7 +327,7 @@ def validity_map(
 
     Points run in parallel over ``workers`` processes (1: in this process). ``timeout_s`` bounds
     each exact solve (the delay optimum, and E_inf at each point); an undecided point is recorded
-    as None and skipped by the refinement. Progress goes to stderr when ``progress``. Cost: one
+    as None and skipped by the refinement. With ``progress``, a bar or log lines (:mod:`atmexp.progress`). Cost: one
     weighted MaxSAT per point, (grid points + 2 · refine_steps · number of switches) in all;
     meant for QUBOs up to about 60 variables. Deterministic: no randomness enters. ``encoding``
     defaults to one-hot; exact switches are searched only along its monotone axes.
@@ -359,14 +359,12 @@ def validity_map(
     def run(tasks: list[tuple[float, float]], what: str) -> list[PointResult]:
         args = [job(a, b) for a, b in tasks]
         it = pool.map(_evaluate, args, chunksize=max(1, len(args) // (8 * workers))) if pool else map(_evaluate, args)
+        if progress:
+            it = progress_of(it, desc=f"validity_map {what}", total=len(args), unit="point")
         out = []
         for r in it:
             out.append(r)
             done_count[0] += 1
-            if progress and (len(out) == len(args) or len(out) % max(1, len(args) // 20) == 0):
-                print(f"\rvalidity_map: {what} {len(out)}/{len(args)}", end="", file=sys.stderr, flush=True)
-        if progress:
-            print(file=sys.stderr)
         return out
 
     try:

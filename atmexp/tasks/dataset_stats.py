@@ -20,7 +20,6 @@ import numpy as np
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Optional
 
-from tqdm import tqdm
 
 from atmexp.data.datasets import require_file
 from atmexp.data.trajectories import Trajectories
@@ -28,7 +27,8 @@ from atmexp.errors import UserError
 from atmexp.instances.graph import components, conflict_graph
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import load_dataset, progress_enabled, study_statistics
+from atmexp.progress import progress
+from atmexp.tasks.common import load_dataset, log_inputs, study_statistics
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -86,6 +86,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     task = cfg.task
     traj, report = load_dataset(cfg.dataset)
     rec.set_tags({"dataset_path": cfg.dataset.path, "dataset_fingerprint": traj.fingerprint})
+    log_inputs(rec, cfg)
     values: dict[str, float] = {
         "dataset_flights": traj.num_flights,
         "dataset_points": traj.num_points,
@@ -93,7 +94,6 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         "dataset_flights_skipped": report.flights_skipped,
     }
     max_delays = sorted(set(task.max_delays))
-    show = progress_enabled()
     per_dmax, component_rows = [], []
     sizes_by_dmax, tw_points, gamma_fits, alpha_fits = {}, {}, {}, {}
     tw_cache: dict[tuple, Treewidth] = {}
@@ -108,7 +108,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         alpha = degree_fit(degrees)
         comps = components(conf, num_flights=traj.num_flights)
         sizes, widths, exact = [], [], []
-        for comp in tqdm(comps, desc=f"treewidth d_max={d}", disable=not show, leave=False):
+        for comp in progress(comps, desc=f"treewidth d_max={d}", unit="component"):
             sub = graph.subgraph(comp.flights)
             key = _edge_key(sub)
             if key not in tw_cache:

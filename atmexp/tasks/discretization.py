@@ -20,7 +20,6 @@ from pathlib import Path
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from tqdm import tqdm
 
 from atmexp.cache import DiskCache
 from atmexp.data.datasets import require_file
@@ -30,7 +29,8 @@ from atmexp.instances.graph import components
 from atmexp.metrics.aggregate import to_csv
 from atmexp.qubo.model import DelayGrid
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import dataset_conflicts, make_instance, progress_enabled
+from atmexp.progress import progress
+from atmexp.tasks.common import dataset_conflicts, log_instance, make_instance
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -96,11 +96,10 @@ def _continuous(args):
 
 
 def _map(fn, jobs: list, *, workers: int, desc: str) -> list:
-    bar = dict(total=len(jobs), desc=desc, disable=not progress_enabled(), leave=False)
     if workers <= 1:
-        return [fn(j) for j in tqdm(jobs, **bar)]
+        return [fn(j) for j in progress(jobs, desc=desc, unit="solve")]
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(tqdm(pool.map(fn, jobs), **bar))
+        return list(progress(pool.map(fn, jobs), desc=desc, total=len(jobs), unit="solve"))
 
 
 def _nontrivial(cfg, d_max: int, cache: DiskCache):
@@ -131,7 +130,7 @@ def _grid_part(cfg, rec, out, cache) -> dict[str, float]:
 
     task = cfg.task
     instance = make_instance(cfg.instance, cfg.dataset, cache)
-    rec.log_json(instance.to_dict(), "instance.json")
+    log_instance(rec, cfg, instance)
     jobs = [(instance, s, d, task.timeout_s) for d in task.max_delays for s in task.delay_steps if d % s == 0]
     rows = _map(_solve, jobs, workers=task.workers, desc="grid")
     cont = unbounded_optimum(instance, timeout_s=task.timeout_s)

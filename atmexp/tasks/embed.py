@@ -15,7 +15,7 @@ import numpy as np
 
 from atmexp.cache import DiskCache
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import make_embedding, make_instance, make_qubo, make_target_for
+from atmexp.tasks.common import log_instance, make_embedding, make_instance, make_qubo, make_target_for
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -40,7 +40,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     qubo, _ = make_qubo(instance, cfg, cache)
     target = make_target_for(emb_cfg)
     embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
-    rec.log_json(instance.to_dict(), "instance.json")
+    log_instance(rec, cfg, instance)
     rec.log_json(embedding.to_dict(), "embedding.json")
     sizes = np.array([t.physical_qubits for t in embedding.tries if t.ok], dtype=float)
     values = {

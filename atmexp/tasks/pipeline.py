@@ -30,7 +30,7 @@ from atmexp.qubo.model import Qubo
 from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples, sample
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import make_embedding, make_instance, make_qubo, make_reference, make_target_for
+from atmexp.tasks.common import log_instance, make_embedding, make_instance, make_qubo, make_reference, make_target_for
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -65,14 +65,21 @@ def check(cfg, root) -> None:
 
 
 class StageTimer:
+    """Seconds per stage (``time_<stage>_s``); off a terminal a stage running past 30 s says so
+    every 30 s (:func:`atmexp.progress.heartbeat`)."""
+
     def __init__(self) -> None:
         self.seconds: dict[str, float] = {}
 
     @contextmanager
     def __call__(self, stage: str) -> Iterator[None]:
+        from atmexp.progress import heartbeat
+
         t0 = time.perf_counter()
+        log.debug("stage %s started", stage)  # bench/bench_startup.py times the first of these
         try:
-            yield
+            with heartbeat(stage):
+                yield
         finally:
             self.seconds[f"time_{stage}_s"] = self.seconds.get(f"time_{stage}_s", 0.0) + time.perf_counter() - t0
 
@@ -252,7 +259,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
 
     with timer("instance"):
         instance = make_instance(cfg.instance, cfg.dataset, cache)
-    rec.log_json(instance.to_dict(), "instance.json")
+    log_instance(rec, cfg, instance)
     log.info("instance %s: %d flights, %d conflicts", instance.name, instance.num_flights, instance.num_conflicts)
 
     with timer("qubo"):

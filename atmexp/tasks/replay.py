@@ -24,7 +24,7 @@ from atmexp.metrics.evaluate import evaluate
 from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import make_qubo, make_reference
+from atmexp.tasks.common import log_instance, make_qubo, make_reference
 from atmexp.tasks.pipeline import (
     ExactTaskConfig,
     StageTimer,
@@ -82,7 +82,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     solver = original.solver.name
     device_kind = snap.tags.get("device_kind", SOLVERS.get(solver).device_kind if solver in SOLVERS else "?")
     rec.set_tags({"replay_of": snap.run_id, "device_kind": device_kind, "solver": f"replay of {solver}"})
-    rec.log_json(instance.to_dict(), "instance.json")
+    log_instance(rec, original, instance)
     with timer("qubo"):
         qubo, qubo_notes = make_qubo(instance, original, cache)
     with timer("exact"):

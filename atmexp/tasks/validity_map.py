@@ -20,7 +20,7 @@ from atmexp.errors import UserError
 from atmexp.qubo.model import DelayGrid, PenaltyWeights
 from atmexp.qubo.penalties.from_map import MapSettings, cached_validity_map
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import make_encoding, make_instance, make_problem, progress_enabled
+from atmexp.tasks.common import log_instance, make_encoding, make_instance, make_problem
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -75,7 +75,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     task, pen = cfg.task, cfg.penalty
     encoding = make_encoding(cfg)
     instance = make_instance(cfg.instance, cfg.dataset, cache)
-    rec.log_json(instance.to_dict(), "instance.json")
+    log_instance(rec, cfg, instance)
     steps = list(task.delay_steps) or [cfg.discretization.delay_step]
     settings = MapSettings(lambdas=tuple(pen.map_lambdas), refine_steps=pen.map_refine_steps, workers=task.workers,
                            timeout_s=task.timeout_s)
@@ -86,7 +86,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             grid = DelayGrid(delay_step=step, max_delay=cfg.discretization.max_delay)
             vm = cached_validity_map(make_problem(instance, cfg, grid), grid=grid, encoding=encoding, delay_weight=pen.delay,
                                      delay_scale=pen.delay_scale,
-                                     settings=settings, cache=cache, progress=progress_enabled())
+                                     settings=settings, cache=cache, progress=True)
             quantum = pen.delay * step / PenaltyWeights(delay_scale=pen.delay_scale).delay_unit(grid)
             sfx = f"_dd{step}"
             row = {"box_shaped": float(vm.box_shaped) if vm.box_shaped is not None else float("nan"),

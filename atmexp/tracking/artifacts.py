@@ -6,11 +6,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from mlflow.exceptions import MlflowException
-from mlflow.tracking import MlflowClient
-
 from atmexp.errors import UserError
-from atmexp.tracking.store import retry
+from atmexp.tracking.store import client_for, retry
 
 
 @dataclass(frozen=True)
@@ -25,7 +22,9 @@ class RunSnapshot:
 
 def fetch_run(uri: str, run_id: str, names: list[str], *, dest: str | None = None) -> RunSnapshot:
     """Download the artifacts ``names`` that exist on run ``run_id`` (others are left out)."""
-    client = MlflowClient(uri)
+    client = client_for(uri)  # imports MLflow under the store's lock
+    from mlflow.exceptions import MlflowException
+
     try:
         run = retry(client.get_run, run_id)
     except MlflowException:

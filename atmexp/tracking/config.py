@@ -8,14 +8,16 @@ from typing import Optional
 from omegaconf import MISSING, OmegaConf
 
 from atmexp.errors import UserError
+from atmexp.tracking.names import DEFAULT_EXPERIMENT
 
 
 @dataclass
 class TrackingConfig:
-    """MLflow tracking store. ``uri`` defaults to SQLite under ``<project root>/outputs``."""
+    """MLflow tracking store. ``uri`` defaults to SQLite under ``<project root>/outputs``.
+    ``run_name``: the run's name in the UI, instead of one made of its overrides."""
 
     uri: str = MISSING
-    experiment: str = "atmexp"
+    experiment: str = DEFAULT_EXPERIMENT
     artifact_location: Optional[str] = None
     run_name: Optional[str] = None
 

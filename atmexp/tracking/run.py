@@ -13,13 +13,12 @@ import tempfile
 import time
 import traceback
 from pathlib import Path
-from typing import Any, Iterable, Mapping
-
-from mlflow.entities import Metric, Param, RunTag
-from mlflow.tracking import MlflowClient
-from mlflow.utils.validation import MAX_METRICS_PER_BATCH, MAX_PARAM_VAL_LENGTH, MAX_PARAMS_TAGS_PER_BATCH, MAX_TAG_VAL_LENGTH
+from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 from atmexp.tracking.store import retry
+
+if TYPE_CHECKING:
+    from mlflow.tracking import MlflowClient
 
 PARENT_TAG = "mlflow.parentRunId"
 
@@ -61,16 +60,25 @@ class RunRecorder:
         return retry(self.client.get_run, self.run_id).info.artifact_uri
 
     def log_params(self, params: Mapping[str, Any]) -> None:
+        from mlflow.entities import Param
+        from mlflow.utils.validation import MAX_PARAM_VAL_LENGTH, MAX_PARAMS_TAGS_PER_BATCH
+
         items = [Param(k, _clip(str(v), MAX_PARAM_VAL_LENGTH)) for k, v in sorted(params.items())]
         for chunk in _chunks(items, MAX_PARAMS_TAGS_PER_BATCH):
             retry(self.client.log_batch, self.run_id, params=chunk)
 
     def set_tags(self, tags: Mapping[str, Any]) -> None:
+        from mlflow.entities import RunTag
+        from mlflow.utils.validation import MAX_PARAMS_TAGS_PER_BATCH, MAX_TAG_VAL_LENGTH
+
         items = [RunTag(k, _clip(str(v), MAX_TAG_VAL_LENGTH)) for k, v in sorted(tags.items())]
         for chunk in _chunks(items, MAX_PARAMS_TAGS_PER_BATCH):
             retry(self.client.log_batch, self.run_id, tags=chunk)
 
     def log_metrics(self, metrics: Mapping[str, float], *, step: int = 0) -> None:
+        from mlflow.entities import Metric
+        from mlflow.utils.validation import MAX_METRICS_PER_BATCH
+
         now = int(time.time() * 1000)
         items = [Metric(k, float(v), now, step) for k, v in sorted(metrics.items()) if v is not None]
         for chunk in _chunks(items, MAX_METRICS_PER_BATCH):
@@ -96,6 +104,28 @@ class RunRecorder:
         if compress:
             data = gzip.compress(data, mtime=0)
         self.log_bytes(data, name, artifact_path)
+
+    def log_dataset(self, *, name: str, digest: str, source: Mapping[str, Any], context: str,
+                    profile: Mapping[str, Any] | None = None) -> None:
+        """Record an input of the run as an MLflow dataset (the runs table's Dataset column).
+        ``digest`` is cut to MLflow's 36 characters; put a longer one in ``source``."""
+        from mlflow.entities import Dataset, DatasetInput, InputTag
+
+        from mlflow.exceptions import MlflowException
+
+        dataset = Dataset(name=name, digest=digest[:36], source_type="local", source=json.dumps(dict(source)),
+                          profile=json.dumps(dict(profile)) if profile else None)
+        inputs = [DatasetInput(dataset, tags=[InputTag("mlflow.data.context", context)])]
+        for attempt in range(5):
+            try:
+                retry(self.client.log_inputs, self.run_id, datasets=inputs)
+                return
+            except MlflowException as exc:
+                # Parallel jobs of one sweep log the same day: the store adds the dataset on its first
+                # use, and the second insert of the pair fails; on the next try it exists already.
+                if attempt == 4 or not any(t in str(exc) for t in ("UNIQUE constraint", "duplicate key")):
+                    raise
+                time.sleep(0.05 * (attempt + 1))
 
     def finish(self) -> None:
         retry(self.client.set_terminated, self.run_id, "FINISHED")

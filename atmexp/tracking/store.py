@@ -12,13 +12,14 @@ import contextlib
 import fcntl
 import logging
 import random
+import threading
 import time
 from pathlib import Path
-from typing import Callable, Iterator, TypeVar
+from typing import TYPE_CHECKING, Callable, Iterator, TypeVar
 from urllib.parse import unquote, urlparse
 
-from mlflow.exceptions import MlflowException
-from mlflow.tracking import MlflowClient
+if TYPE_CHECKING:
+    from mlflow.tracking import MlflowClient
 
 log = logging.getLogger(__name__)
 
@@ -42,11 +43,16 @@ def default_artifact_location(uri: str) -> str | None:
 
 
 def retry(fn: Callable[..., T], *args, attempts: int = 12, **kwargs) -> T:
-    """Call ``fn`` and retry transient store errors with jittered exponential back-off (≈ 1 min)."""
+    """Call ``fn`` (under :data:`MLFLOW_LOCK`) and retry transient store errors with jittered
+    exponential back-off (≈ 1 min)."""
+    import_mlflow()
+    from mlflow.exceptions import MlflowException
+
     delay = 0.05
     for attempt in range(attempts):
         try:
-            return fn(*args, **kwargs)
+            with MLFLOW_LOCK:
+                return fn(*args, **kwargs)
         except (MlflowException, OSError) as exc:
             text = str(exc)
             if attempt == attempts - 1 or not any(t in text for t in _TRANSIENT):
@@ -72,10 +78,36 @@ def _store_lock(uri: str) -> Iterator[None]:
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
+#: Held by every call into MLflow (:func:`retry`, :func:`import_mlflow`, :func:`client_for`). A
+#: job's run is written from a background thread (:mod:`atmexp.tracking.deferred`) while the job
+#: may use MLflow itself (replay reads an earlier run), and MLflow imports modules on first use:
+#: two threads importing its circular modules at once see them half initialised ("cannot import
+#: name … from partially initialized module", protobuf descriptors "not loaded").
+MLFLOW_LOCK = threading.RLock()
+
+
+def import_mlflow() -> None:
+    """Import MLflow's client modules (under :data:`MLFLOW_LOCK`)."""
+    with MLFLOW_LOCK:
+        import mlflow.entities  # noqa: F401
+        import mlflow.exceptions  # noqa: F401
+        import mlflow.tracking  # noqa: F401
+        import mlflow.utils.validation  # noqa: F401
+
+
+def client_for(uri: str) -> "MlflowClient":
+    """An MLflow client of the store ``uri`` (MLflow is imported on first use: about a second)."""
+    import_mlflow()
+    from mlflow.tracking import MlflowClient
+
+    with MLFLOW_LOCK:
+        return MlflowClient(tracking_uri=uri)
+
+
 def open_experiment(uri: str, name: str, *, artifact_location: str | None = None) -> tuple[MlflowClient, str]:
     """A client for ``uri`` and the id of experiment ``name``, creating store and experiment if needed."""
     with _store_lock(uri):
-        client = MlflowClient(tracking_uri=uri)
+        client = client_for(uri)
         exp = retry(client.get_experiment_by_name, name)
         if exp is not None:
             if exp.lifecycle_stage == "deleted":

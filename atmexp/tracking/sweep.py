@@ -10,21 +10,21 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from mlflow.entities import ViewType
-from mlflow.tracking import MlflowClient
-
 from atmexp.atomic import atomic_path
 from atmexp.tracking.run import PARENT_TAG, RunRecorder
-from atmexp.tracking.store import open_experiment, retry
+from atmexp.tracking.store import client_for, import_mlflow, open_experiment, retry
 
 PARENT_FILE = "mlflow_parent.json"
 
 
 @dataclass(frozen=True)
 class ParentRef:
+    """Where a sweep's parent run is; ``swept``: the keys the sweep varies (they name its jobs)."""
+
     tracking_uri: str
     experiment_id: str
     run_id: str
+    swept: tuple[str, ...] = ()
 
 
 def write_parent_ref(sweep_dir: Path, ref: ParentRef) -> None:
@@ -35,9 +35,10 @@ def write_parent_ref(sweep_dir: Path, ref: ParentRef) -> None:
 
 def read_parent_ref(sweep_dir: Path) -> ParentRef | None:
     try:
-        return ParentRef(**json.loads((sweep_dir / PARENT_FILE).read_text()))
+        fields = json.loads((sweep_dir / PARENT_FILE).read_text())
     except FileNotFoundError:
         return None
+    return ParentRef(**{**fields, "swept": tuple(fields.get("swept", ()))})
 
 
 FINGERPRINT_TAG = "atmexp.fingerprint"
@@ -54,6 +55,7 @@ def open_parent(
     tags: dict,
     params: dict,
     sweep_fingerprint: str,
+    swept: tuple[str, ...] = (),
     resume: bool = True,
 ) -> tuple[ParentRef, bool]:
     """(parent, resumed): with ``resume``, the latest parent of the same sweep fingerprint is
@@ -73,22 +75,25 @@ def open_parent(
     if resume and previous:
         run_id = previous[0].info.run_id
         retry(client.update_run, run_id, status="RUNNING")
-        return ParentRef(uri, exp_id, run_id), True
+        return ParentRef(uri, exp_id, run_id, tuple(swept)), True
     tags = {"atmexp.role": "sweep", SWEEP_FINGERPRINT_TAG: sweep_fingerprint, **tags}
     rec = RunRecorder.start(client, exp_id, run_name=run_name, tags=tags)
     rec.log_params(params)
     for old in previous:
         retry(client.set_tag, old.info.run_id, "atmexp.superseded_by", rec.run_id)
         retry(client.set_terminated, old.info.run_id, status="KILLED")
-    return ParentRef(uri, exp_id, rec.run_id), False
+    return ParentRef(uri, exp_id, rec.run_id, tuple(swept)), False
 
 
 def children(ref: ParentRef, *, where: str = "", max_results: int = MAX_RUNS) -> list:
     """The child runs of the parent (MLflow ``Run`` objects), newest first; ``where`` narrows the
     search with further MLflow filter clauses."""
+    import_mlflow()
+    from mlflow.entities import ViewType
+
     clauses = [f"tags.`{PARENT_TAG}` = '{ref.run_id}'", *([where] if where else [])]
     return retry(
-        MlflowClient(ref.tracking_uri).search_runs,
+        client_for(ref.tracking_uri).search_runs,
         [ref.experiment_id],
         filter_string=" and ".join(clauses),
         run_view_type=ViewType.ACTIVE_ONLY,
@@ -118,9 +123,11 @@ def finished_child(ref: ParentRef, job_fingerprint: str):
     return runs[0] if runs else None
 
 
-def close_parent(ref: ParentRef, *, tags: dict) -> None:
-    rec = RunRecorder(MlflowClient(ref.tracking_uri), ref.run_id)
+def close_parent(ref: ParentRef, *, tags: dict, metrics: dict | None = None) -> None:
+    rec = RunRecorder(client_for(ref.tracking_uri), ref.run_id)
     rec.set_tags(tags)
+    if metrics:
+        rec.log_metrics(metrics)
     rec.finish()
 
 
@@ -136,7 +143,7 @@ def run_row(run) -> dict:
 
 def fetch_artifact(ref: ParentRef, run_id: str, path: str, dest: str) -> Path | None:
     """Download one artifact of a run of this sweep's store, or None when it does not exist."""
-    client = MlflowClient(ref.tracking_uri)
+    client = client_for(ref.tracking_uri)
     try:
         return Path(retry(client.download_artifacts, run_id, path, dest))
     except Exception:  # a missing artifact: the figure leaves that run out
@@ -151,7 +158,7 @@ class ParentRun:
     run: object
 
     def fetch(self, dest: Path) -> list[Path]:
-        client = MlflowClient(self.uri)
+        client = client_for(self.uri)
         out: list[Path] = []
         stack = [None]
         while stack:
@@ -166,7 +173,7 @@ class ParentRun:
 
 def latest_parent_runs(uri: str, experiments: list[str]) -> dict[str, ParentRun]:
     """{experiment name: its newest sweep parent run} for the experiments that exist in the store."""
-    client = MlflowClient(uri)
+    client = client_for(uri)
     out: dict[str, ParentRun] = {}
     for name in experiments:
         exp = retry(client.get_experiment_by_name, name)
