@@ -98,10 +98,11 @@ def progress(items: Iterable[T], *, desc: str, total: int | None = None, unit: s
 
 
 @contextmanager
-def heartbeat(desc: str, *, every_s: float = EVERY_S, log: logging.Logger | None = None) -> Iterator[None]:
+def heartbeat(desc: str, *, every_s: float = EVERY_S, tty: bool | None = None,
+              log: logging.Logger | None = None) -> Iterator[None]:
     """Log ``<desc>: still running after t`` every ``every_s`` while the block runs (off a
     terminal only; on one, the stage's own output shows it is alive)."""
-    if on_tty():
+    if on_tty() if tty is None else tty:
         yield
         return
     rep = _Reporter(desc, None, every_s, log or _log)

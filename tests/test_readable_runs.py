@@ -156,3 +156,28 @@ def test_deferred_recorder_writes_behind_in_order(tmp_path):
     rec.fail(RuntimeError("recording failed"))
     run = client.get_run(rec.run_id)
     assert run.info.status == "FAILED" and "after" not in run.data.metrics
+
+
+def test_progress_logs_every_tenth_and_on_a_timer_without_a_tty(caplog):
+    import logging
+    import time
+
+    from atmexp.progress import heartbeat, progress
+
+    log = logging.getLogger("atmexp.test.progress")
+    with caplog.at_level(logging.INFO, logger="atmexp.test.progress"):
+        assert list(progress(range(20), desc="items", log=log, tty=False, every_s=3600)) == list(range(20))
+    lines = [r.getMessage() for r in caplog.records]
+    # one line per further 10 % (2, 4, …, 18 of 20), then the final one
+    assert [line.split(" ")[1] for line in lines] == [f"{k}/20" for k in range(2, 21, 2)]
+    assert lines[-1].startswith("items: 20/20 (100 %) after ")
+
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="atmexp.test.progress"):
+        for _ in progress(range(2), desc="slow", log=log, tty=False, every_s=0.05):
+            time.sleep(0.3)  # no 10 % step for a while: the timer speaks meanwhile
+        with heartbeat("one call", every_s=0.05, tty=False, log=log):
+            time.sleep(0.3)
+    messages = [r.getMessage() for r in caplog.records]
+    assert any(m.startswith("slow: 0/2 (0 %) after") for m in messages)
+    assert any(m.startswith("one call: still running after") for m in messages)
