@@ -106,6 +106,38 @@ def test_discretization_task_equals_enumeration(cli, day):
             "figures/fig10_delay_vs_flights.png"} <= figures
 
 
+def test_study_slip_solves_the_studys_model(cli, day):
+    """task.study_slip=true: every d0_max and tdc_min is that of the study's model, Δ_min in place
+    of Δ_max (built here from the component, independently of Instance.with_study_slip), checked
+    by enumeration; the run says it is not the correct model."""
+    from atmexp.instances.instance import Instance
+
+    path, comps = day
+    res = cli("task=discretization", "dataset=trajdata", f"dataset.path={path}", "task.parts=[d0max]",
+              "task.study_slip=true", "task.workers=1", "task.timeout_s=120")
+    assert res.returncode == 0, res.stderr
+    (run,) = cli.runs()
+    assert run.info.status == "FINISHED" and run.data.tags["study_slip"] == "true"
+    assert "not the correct model" in run.data.tags["model_note"]
+    rows = table(cli, run.info.run_id, "d0max.csv")
+    assert len(rows) == len(comps[18])
+    differs = 0
+    for r in rows:
+        inst = next(i for i in comps[18] if f"{i.name} (study slip)" == r["instance"])
+        slip = Instance(flights=inst.flights, conflicts=inst.conflicts,
+                        time_limits=tuple((lo, lo) for lo, _ in inst.time_limits))
+        h, tdc = int(r["d0_max"]), int(r["tdc_min"])
+        assert r["status"] == "optimal"
+        assert brute_force_horizon(slip, h) == tdc == brute_force_horizon(slip, h + 30)
+        if h > 0:
+            below = brute_force_horizon(slip, h - 1)
+            assert below is None or below > tdc
+        # the slip forbids fewer differences, so it never needs more total delay than the real model
+        assert tdc <= brute_force_horizon(inst, h + 30)
+        differs += any(lo != hi for lo, hi in inst.time_limits)
+    assert differs  # the day has conflicts with Δ_min < Δ_max, so the slip is not a no-op here
+
+
 def test_validity_map_task_equals_brute_force(cli, day):
     path, comps = day
     lambdas = [0.25, 0.5, 1.0, 2.0]

@@ -76,6 +76,16 @@ class Instance:
         """B_k = [lo, hi] per conflict: the integer values of d_i − d_j that make it real."""
         return tuple((-delta_t - hi + 1, delta_t - lo - 1) for lo, hi in self.time_limits)
 
+    def with_study_slip(self) -> "Instance":
+        """The study's constraint-programming model of this instance (MODEL.md, slip 6): Δ_min used
+        for Δ_max, so conflict k is real iff −Δ_t − Δ_min < d_i − d_j < Δ_t − Δ_min. That forbids
+        fewer differences than the correct band, which starts at −Δ_t − Δ_max: not the correct model,
+        kept to tell the study's findings that come from the slip from those of the traffic."""
+        from dataclasses import replace
+
+        return replace(self, time_limits=tuple((lo, lo) for lo, _ in self.time_limits),
+                       name=f"{self.name} (study slip)" if self.name else "(study slip)")
+
     def is_conflict_free(self, delays: dict[int, int], delta_t: int = DELTA_T_MIN) -> bool:
         """True when no conflict is real under ``delays`` (minutes per flight)."""
         for (i, j), (lo, hi) in zip(self.conflicts, self.forbidden_differences(delta_t)):

@@ -48,6 +48,10 @@ class DiscretizationTaskConfig:
     divides a d_max in ``max_delays``; d0max: tdc_min and d0_max of every non-trivial component at
     d_max = ``d0max_instances_max_delay``; i60: every component at d_max = ``i60_max_delay`` for
     Δ_d in ``i60_delay_steps``. Exact solves run over ``workers`` processes, ``timeout_s`` each.
+    ``study_slip``: solve the study's own model instead, Δ_min for Δ_max
+    (:meth:`~atmexp.instances.instance.Instance.with_study_slip`; MODEL.md slip 6), tagged on the
+    run as not the correct model: it tells whether a finding such as "d0_max ≤ 6" is the traffic's
+    or the slip's.
     """
 
     name: str = "discretization"
@@ -59,6 +63,7 @@ class DiscretizationTaskConfig:
     i60_delay_steps: list[int] = field(default_factory=lambda: [1, 4, 12, 20, 30, 60])
     workers: int = 2
     timeout_s: float = 600.0
+    study_slip: bool = False
 
 
 def check(cfg, root) -> None:
@@ -102,9 +107,15 @@ def _map(fn, jobs: list, *, workers: int, desc: str) -> list:
         return list(progress(pool.map(fn, jobs), desc=desc, total=len(jobs), unit="solve"))
 
 
+def _modelled(instance, task):
+    """The instance as the task solves it: with the study's slip when ``task.study_slip``."""
+    return instance.with_study_slip() if task.study_slip else instance
+
+
 def _nontrivial(cfg, d_max: int, cache: DiskCache):
     num_flights, conflicts = dataset_conflicts(cfg.dataset, d_max, cache=cache)
-    return [c.instance for c in components(conflicts, num_flights=num_flights, name_prefix=f"{cfg.dataset.name}_")
+    return [_modelled(c.instance, cfg.task)
+            for c in components(conflicts, num_flights=num_flights, name_prefix=f"{cfg.dataset.name}_")
             if not c.trivial]
 
 
@@ -113,6 +124,11 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     task = cfg.task
     cache = DiskCache(cfg.cache_dir)
     values: dict[str, float] = {}
+    if task.study_slip:
+        log.warning("task.study_slip=true: solving the study's model (Δ_min for Δ_max, MODEL.md slip 6), "
+                    "not the correct one")
+        rec.set_tags({"study_slip": "true",
+                      "model_note": "the study's Δ_min-for-Δ_max model (MODEL.md slip 6): not the correct model"})
     with tempfile.TemporaryDirectory(prefix="atmexp-discretization-") as tmp:
         out = Path(tmp)
         if "grid" in task.parts:
@@ -129,7 +145,7 @@ def _grid_part(cfg, rec, out, cache) -> dict[str, float]:
     from atmexp.plots.exact import delay_vs_step
 
     task = cfg.task
-    instance = make_instance(cfg.instance, cfg.dataset, cache)
+    instance = _modelled(make_instance(cfg.instance, cfg.dataset, cache), task)
     log_instance(rec, cfg, instance)
     jobs = [(instance, s, d, task.timeout_s) for d in task.max_delays for s in task.delay_steps if d % s == 0]
     rows = _map(_solve, jobs, workers=task.workers, desc="grid")
