@@ -105,6 +105,7 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
     if _samples(task):
         tags["device_kind"] = device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
     run_name = trk.get("run_name")
+    parent = read_parent_ref(sweep_dir) if sweep_dir else None
     if hc is not None:
         overrides = list(hc.overrides.task)
         tags["hydra_overrides"] = " ".join(overrides) or "(none)"
@@ -113,7 +114,6 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
             tags["hydra_job_num"] = str(hc.job.num)
             fallback = f"job {hc.job.num}"
         if not run_name:
-            parent = read_parent_ref(sweep_dir) if sweep_dir else None
             run_name = job_run_name(overrides, swept=parent.swept if parent else (), fallback=fallback)
     opening = dict(
         config=OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False),
@@ -124,7 +124,7 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
         run_name=run_name,
         tags=tags,
         root=project_root(),
-        sweep_dir=sweep_dir,
+        parent=parent,
         hydra_dir=output_dir / ".hydra" if output_dir else None,
     )
 

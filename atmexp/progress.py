@@ -105,10 +105,5 @@ def heartbeat(desc: str, *, every_s: float = EVERY_S, tty: bool | None = None,
     if on_tty() if tty is None else tty:
         yield
         return
-    rep = _Reporter(desc, None, every_s, log or _log)
-    rep._timer.start()
-    try:
+    with _Reporter(desc, None, every_s, log or _log):  # nothing is counted: no closing line
         yield
-    finally:
-        rep._stop.set()
-        rep._timer.join()

@@ -50,6 +50,17 @@ def table(cli, run_id: str, name: str) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
+def assert_d0max_row(row: dict, inst) -> None:
+    """A proven d0max.csv row: d0_max is the smallest horizon at which enumeration reaches
+    tdc_min, and a larger horizon does no better."""
+    h, tdc = int(row["d0_max"]), int(row["tdc_min"])
+    assert row["status"] == "optimal"
+    assert brute_force_horizon(inst, h) == tdc == brute_force_horizon(inst, h + 30)
+    if h > 0:
+        below = brute_force_horizon(inst, h - 1)
+        assert below is None or below > tdc
+
+
 def test_discretization_task_equals_enumeration(cli, day):
     path, comps = day
     i18 = comps[18]
@@ -79,14 +90,7 @@ def test_discretization_task_equals_enumeration(cli, day):
     assert sorted((int(r["flights"]), int(r["conflicts"])) for r in d0) == sorted(
         (i.num_flights, i.num_conflicts) for i in i18)
     for r in d0:
-        inst = next(i for i in i18 if i.name == r["instance"])
-        h, tdc = int(r["d0_max"]), int(r["tdc_min"])
-        assert r["status"] == "optimal"
-        # d0_max is the smallest horizon reaching tdc_min, and a larger one does no better
-        assert brute_force_horizon(inst, h) == tdc == brute_force_horizon(inst, h + 30)
-        if h > 0:
-            below = brute_force_horizon(inst, h - 1)
-            assert below is None or below > tdc
+        assert_d0max_row(r, next(i for i in i18 if i.name == r["instance"]))
 
     i60 = table(cli, rid, "i60.csv")
     assert len(i60) == 2 * len(comps[60]) and m["i60_solves"] == len(i60)
@@ -126,14 +130,9 @@ def test_study_slip_solves_the_studys_model(cli, day):
         inst = next(i for i in comps[18] if f"{i.name} (study slip)" == r["instance"])
         slip = Instance(flights=inst.flights, conflicts=inst.conflicts,
                         time_limits=tuple((lo, lo) for lo, _ in inst.time_limits))
-        h, tdc = int(r["d0_max"]), int(r["tdc_min"])
-        assert r["status"] == "optimal"
-        assert brute_force_horizon(slip, h) == tdc == brute_force_horizon(slip, h + 30)
-        if h > 0:
-            below = brute_force_horizon(slip, h - 1)
-            assert below is None or below > tdc
+        assert_d0max_row(r, slip)
         # the slip forbids fewer differences, so it never needs more total delay than the real model
-        assert tdc <= brute_force_horizon(inst, h + 30)
+        assert int(r["tdc_min"]) <= brute_force_horizon(inst, int(r["d0_max"]) + 30)
         differs += any(lo != hi for lo, hi in inst.time_limits)
     assert differs  # the day has conflicts with Δ_min < Δ_max, so the slip is not a no-op here
 

@@ -107,10 +107,10 @@ class DeferredRecorder:
         self._put("log_text", text, name, artifact_path)
 
     def log_json(self, obj, name: str, artifact_path: str | None = None, *, compress: bool = False) -> None:
-        import json
+        from atmexp.tracking.run import json_bytes
 
         # serialised now: the caller may change obj after the call
-        self._put("log_json", json.loads(json.dumps(obj, allow_nan=True)), name, artifact_path, compress=compress)
+        self._put("log_bytes", json_bytes(obj, compress=compress), name, artifact_path)
 
     def log_dataset(self, **kwargs) -> None:
         self._put("log_dataset", **kwargs)

@@ -9,7 +9,7 @@ from typing import Any, Mapping
 from atmexp.tracking.provenance import provenance_tags
 from atmexp.tracking.run import RunRecorder, flatten
 from atmexp.tracking.store import open_experiment
-from atmexp.tracking.sweep import read_parent_ref
+from atmexp.tracking.sweep import ParentRef
 
 log = logging.getLogger(__name__)
 
@@ -24,15 +24,14 @@ def open_job_run(
     run_name: str | None,
     tags: Mapping[str, str],
     root: Path,
-    sweep_dir: Path | None = None,
+    parent: ParentRef | None = None,
     hydra_dir: Path | None = None,
 ) -> RunRecorder:
-    """Start the run (a child of the sweep's parent when ``sweep_dir`` holds one) and log the config.
+    """Start the run (a child of the sweep's ``parent`` when there is one) and log the config.
 
     Params are the flattened resolved ``config``; the resolved YAML and Hydra's ``.hydra/`` folder
     become artifacts.
     """
-    parent = read_parent_ref(sweep_dir) if sweep_dir else None
     uri = tracking_uri or (parent.tracking_uri if parent else None)
     if uri is None:
         raise ValueError("no tracking URI")

@@ -100,10 +100,7 @@ class RunRecorder:
         self.log_bytes(text.encode("utf-8"), name, artifact_path)
 
     def log_json(self, obj: Any, name: str, artifact_path: str | None = None, *, compress: bool = False) -> None:
-        data = json.dumps(obj, indent=None if compress else 1, allow_nan=True).encode("utf-8")
-        if compress:
-            data = gzip.compress(data, mtime=0)
-        self.log_bytes(data, name, artifact_path)
+        self.log_bytes(json_bytes(obj, compress=compress), name, artifact_path)
 
     def log_dataset(self, *, name: str, digest: str, source: Mapping[str, Any], context: str,
                     profile: Mapping[str, Any] | None = None) -> None:
@@ -139,6 +136,12 @@ class RunRecorder:
             self.log_text(tb, "error.txt")
         finally:
             retry(self.client.set_terminated, self.run_id, status)
+
+
+def json_bytes(obj: Any, *, compress: bool = False) -> bytes:
+    """A JSON artifact's bytes: indented, or compact and gzipped (mtime 0: the same bytes each time)."""
+    data = json.dumps(obj, indent=None if compress else 1, allow_nan=True).encode("utf-8")
+    return gzip.compress(data, mtime=0) if compress else data
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
