@@ -271,6 +271,24 @@ def test_samples_do_not_depend_on_threads_or_batching(refresh):
     assert runs[1].info["emulator"]["threads"] == 2 and runs[0].info["emulator"]["kernel"] == "numba"
 
 
+def test_samples_do_not_depend_on_programmings_per_kernel_call(monkeypatch):
+    # Several programmings share one kernel call, each with its own couplings over its own lanes;
+    # one per call must give the same samples, and so must a call per batch of padded lanes.
+    import atmexp.solvers.emulator as emulator
+
+    bqm = random_bqm(CHIMERA, seed=5)
+    kw = dict(reads_per_programming=9, noise_h_sigma=0.2, noise_j_sigma=0.3)
+    runs = []
+    for per_call in (1, 3, 100):
+        monkeypatch.setattr(emulator, "GROUP_BATCHES", per_call)
+        runs.append(QpuEmulatorSampler(CHIMERA, num_threads=2, **kw).sample(
+            bqm, num_reads=80, seed=2, annealing_time=2.0, answer_mode="raw").record.sample)
+    assert all(np.array_equal(runs[0], other) for other in runs[1:])
+    assert len(emulator._groups(emulator._batches(80, emulator.EmulatorSettings(**kw)), threads=2,
+                                per_read=False)) == 2
+    assert not np.array_equal(runs[0][:40], runs[0][40:])
+
+
 def test_compiled_kernel_agrees_with_the_numpy_reference(one_hot_embedded):
     # The same Markov chain with other random streams: p agrees within the reads' binomial error.
     q, ref, target, chains = one_hot_embedded

@@ -36,7 +36,13 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 - a qubit's couplers are padded to 6 + a multiple of 4 (zero couplings to an all-zero state row),
   so that a Chimera qubit's field is one pass over the reads;
 - the reads of a batch share one programming's couplings (scalars in the inner loops), except
-  with ``noise_refresh="read"`` (:func:`anneal_per_read`).
+  with ``noise_refresh="read"`` (:func:`anneal_per_read`);
+- one call anneals several programmings' batches side by side (lanes ``seg[p]:seg[p+1]`` with
+  couplings ``J[p]``): a move costs a fixed latency plus a cost per vector, and the latency is then
+  paid once for all of them;
+- the helpers are inlined (a call per move with its array arguments cost about as much as the
+  move of one vector), and the two hot kernels are compiled with two vectors per loop iteration
+  (:func:`atmexp.solvers._numba.interleaved`).
 
 No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
 vector width either.
@@ -44,7 +50,7 @@ vector width either.
 
 from __future__ import annotations
 
-from atmexp.solvers._numba import numba
+from atmexp.solvers._numba import interleaved, numba
 import numpy as np
 
 LOG2E = 1.4426950408889634
@@ -79,7 +85,7 @@ def coupler_errors(key, programming, sigma, E):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _next24(s0, s1, s2, s3, r):
     """xoshiro128+ step of lane r; its top 24 bits."""
     a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
@@ -121,7 +127,7 @@ def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
                     H[i + 1, r] = np.float32(h[i + 1] + rad * np.sin(2.0 * np.pi * u2))
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
     """Per read r: flip S[i, r] with P = 2^min(0, c·g[r]·S[i, r]), g the qubit's field. Rows are
     indexed rather than sliced: a view per move costs its reference counting in the hot loop."""
@@ -154,7 +160,7 @@ def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
         S[i, r] = -si if take else si
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _cluster_sign(g, c, s0, s1, s2, s3):
     """Per read r: the cluster move with gain g[r] is taken with P = 2^min(0, c·g[r]); g[r] becomes
     the sign to multiply the cluster's spins by (−1 taken, +1 not)."""
@@ -185,50 +191,68 @@ def _cluster_sign(g, c, s0, s1, s2, s3):
         g[r] = np.float32(-1.0) if take else np.float32(1.0)
 
 
-@numba.njit(cache=True, nogil=True)
-def _qubit_field(S, H, J, i, ptr, nbr, eid, field):
-    """field = h̃_i + Σ_j J̃_ij s_j for every read (couplers in passes of 6, then 4)."""
-    R = field.shape[0]
+@numba.njit(cache=True, nogil=True, inline="always")
+def _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field):
+    """field = h̃_i + Σ_j J̃_ij s_j for every read (couplers in passes of 6, then 4); the reads
+    ``seg[p]:seg[p+1]`` take programming p's couplings ``J[p]``."""
     k = ptr[i]
     j0, j1, j2, j3, j4, j5 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3], nbr[k + 4], nbr[k + 5]
-    w0, w1, w2 = J[eid[k]], J[eid[k + 1]], J[eid[k + 2]]
-    w3, w4, w5 = J[eid[k + 3]], J[eid[k + 4]], J[eid[k + 5]]
-    for r in range(R):
-        field[r] = (H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
-                    + w4 * S[j4, r] + w5 * S[j5, r])
+    e0, e1, e2, e3, e4, e5 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3], eid[k + 4], eid[k + 5]
+    for p in range(seg.shape[0] - 1):
+        w0, w1, w2, w3, w4, w5 = J[p, e0], J[p, e1], J[p, e2], J[p, e3], J[p, e4], J[p, e5]
+        for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
+            field[r] = (H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
+                        + w4 * S[j4, r] + w5 * S[j5, r])
     for k in range(ptr[i] + 6, ptr[i + 1], 4):
         j0, j1, j2, j3 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3]
-        w0, w1, w2, w3 = J[eid[k]], J[eid[k + 1]], J[eid[k + 2]], J[eid[k + 3]]
-        for r in range(R):
-            field[r] += w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
+        e0, e1, e2, e3 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3]
+        for p in range(seg.shape[0] - 1):
+            w0, w1, w2, w3 = J[p, e0], J[p, e1], J[p, e2], J[p, e3]
+            for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
+                field[r] += w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
 
 
-@numba.njit(cache=True, nogil=True)
-def _outer_field(S, J, field, iptr, inbr, ieid, m, out, o):
+@numba.njit(cache=True, nogil=True, inline="always")
+def _outer_field(S, J, seg, field, iptr, inbr, ieid, m, out, o):
     """out[o] = field − Σ_{j in the cluster} J̃_ij s_j: member m's field from outside its cluster."""
-    R = field.shape[0]
-    for r in range(R):
-        out[o, r] = field[r]
-    for k in range(iptr[m], iptr[m + 1], 2):
+    k = iptr[m]
+    if k == iptr[m + 1]:
+        for r in range(field.shape[0]):
+            out[o, r] = field[r]
+        return
+    # the first pair of couplers with the copy, (field − (a + b)) as in a copy then a subtraction
+    j0, j1 = inbr[k], inbr[k + 1]
+    e0, e1 = ieid[k], ieid[k + 1]
+    for p in range(seg.shape[0] - 1):
+        w0, w1 = J[p, e0], J[p, e1]
+        for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
+            out[o, r] = field[r] - (w0 * S[j0, r] + w1 * S[j1, r])
+    for k in range(iptr[m] + 2, iptr[m + 1], 2):
         j0, j1 = inbr[k], inbr[k + 1]
-        w0, w1 = J[ieid[k]], J[ieid[k + 1]]
-        for r in range(R):
-            out[o, r] -= w0 * S[j0, r] + w1 * S[j1, r]
+        e0, e1 = ieid[k], ieid[k + 1]
+        for p in range(seg.shape[0] - 1):
+            w0, w1 = J[p, e0], J[p, e1]
+            for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
+                out[o, r] -= w0 * S[j0, r] + w1 * S[j1, r]
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3, scratch):
-    """Anneal the ±1 float32 state ``S`` in place through ``betas``, for reads that share one
-    programming.
+def anneal_shared(S, H, J, seg, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
+                  scratch):
+    """Anneal the ±1 float32 state ``S`` in place through ``betas``, for reads in groups that each
+    share one programming.
 
     ``S`` is ((n + 1) × R): the qubits and a row of zeros (n); ``H`` (n × R): the reads' fields
-    h̃; ``J`` (E + 1,): the couplings J̃, J[E] = 0. Qubit i's couplers are ``nbr``/``eid`` over
-    ``ptr[i]:ptr[i+1]`` (padded to 6 + a multiple of 4 with zero terms). Cluster q's qubits are
-    ``members[cptr[q]:cptr[q+1]]``; member m's couplers inside its cluster are ``inbr``/``ieid``
-    over ``iptr[m]:iptr[m+1]`` (padded to a multiple of 2). ``free``: the qubits in no cluster.
-    ``s0..s3``: the reads' generators (advanced). ``scratch`` ((2 + largest cluster) × R): the
-    field, the cluster gain and the members' outer fields, passed in rather than allocated here so
-    that the caller can give each thread cache lines of its own.
+    h̃; ``J`` (P × (E + 1)): the couplings J̃ of P programmings, J[:, E] = 0, programming p for the
+    reads ``seg[p]:seg[p+1]``. Several programmings in one call give every move P independent
+    runs over the reads, which the out-of-order core overlaps: the latency of a move, which one
+    programming's 100 reads do not hide, is paid once for all P. Qubit i's couplers are
+    ``nbr``/``eid`` over ``ptr[i]:ptr[i+1]`` (padded to 6 + a multiple of 4 with zero terms).
+    Cluster q's qubits are ``members[cptr[q]:cptr[q+1]]``; member m's couplers inside its cluster
+    are ``inbr``/``ieid`` over ``iptr[m]:iptr[m+1]`` (padded to a multiple of 2). ``free``: the
+    qubits in no cluster. ``s0..s3``: the reads' generators (advanced). ``scratch``
+    ((2 + largest cluster) × R): the field, the cluster gain and the members' outer fields, passed
+    in rather than allocated here so that the caller can give each thread cache lines of its own.
     """
     R = S.shape[1]
     field, gain, outer = scratch[0], scratch[1], scratch[2:]
@@ -240,8 +264,8 @@ def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free,
             # cluster move
             for m in range(cptr[q], cptr[q + 1]):
                 i = members[m]
-                _qubit_field(S, H, J, i, ptr, nbr, eid, field)
-                _outer_field(S, J, field, iptr, inbr, ieid, m, outer, m - cptr[q])
+                _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field)
+                _outer_field(S, J, seg, field, iptr, inbr, ieid, m, outer, m - cptr[q])
                 _flip_qubit(S, i, field, c, s0, s1, s2, s3)
             for r in range(R):
                 gain[r] = 0.0
@@ -256,11 +280,11 @@ def anneal_shared(S, H, J, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free,
                     S[i, r] *= gain[r]
         for f in range(free.shape[0]):
             i = free[f]
-            _qubit_field(S, H, J, i, ptr, nbr, eid, field)
+            _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field)
             _flip_qubit(S, i, field, c, s0, s1, s2, s3)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
     """:func:`_qubit_field` with couplings per read ``JR``."""
     R = field.shape[0]
@@ -277,7 +301,7 @@ def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
             field[r] += JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r] + JR[e2, r] * S[j2, r] + JR[e3, r] * S[j3, r]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, out, o):
     """:func:`_outer_field` with couplings per read ``JR``."""
     R = field.shape[0]
@@ -322,6 +346,11 @@ def anneal_per_read(S, H, JR, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, fr
             i = free[f]
             _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field)
             _flip_qubit(S, i, field, c, s0, s1, s2, s3)
+
+
+# the two hot kernels compiled with two vectors per loop iteration (bit-identical, faster)
+anneal_shared = interleaved(anneal_shared)
+anneal_per_read = interleaved(anneal_per_read)
 
 
 def _pad4(rows: list[tuple[np.ndarray, ...]], fill: list[int], *, first: int = 4,

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 
 import llvmlite.binding as _llvm
 
@@ -27,4 +28,37 @@ SIMD_LANES = 16 if "-prefer-256-bit" in os.environ.get("NUMBA_CPU_FEATURES", "")
 
 import numba  # noqa: E402
 
-__all__ = ["SIMD_LANES", "numba"]
+_COMPILE_LOCK = threading.Lock()
+
+
+def interleaved(dispatcher, count: int = 2):
+    """``dispatcher`` (an ``@njit`` function) compiled with LLVM's loop vectoriser interleaving
+    ``count`` vectors per iteration of every vectorised loop.
+
+    The emulator's loops over the reads are independent lane by lane, but each iteration is one
+    long chain of dependent float operations; two vectors per iteration give the core two chains
+    to overlap, which measured some 15 % faster on a Zen 3 core (``bench/bench_emulator.py``).
+    Interleaving copies lanes, it reorders nothing within one, so the samples are bit-identical.
+    numba has no per-function switch for it, and LLVM's option is process-wide: it is set only
+    while this wrapper compiles a new signature (or loads it from numba's cache), under a lock, and
+    then handed back to LLVM's own choice (0).
+    """
+
+    def call(*args):
+        sig = tuple(numba.typeof(a) for a in args)
+        if sig not in dispatcher.overloads:
+            with _COMPILE_LOCK:
+                if sig not in dispatcher.overloads:
+                    _llvm.set_option("", f"-force-vector-interleave={count}")
+                    try:
+                        dispatcher.compile(sig)
+                    finally:
+                        _llvm.set_option("", "-force-vector-interleave=0")
+        return dispatcher(*args)
+
+    call.__doc__ = dispatcher.__doc__
+    call.dispatcher = dispatcher
+    return call
+
+
+__all__ = ["SIMD_LANES", "interleaved", "numba"]

@@ -89,8 +89,8 @@ the control-path precision that this emulator exists to reproduce.
 Implementation
 --------------
 ``kernel="numba"`` (the default, :mod:`atmexp.solvers._emulator_kernel`): a compiled sweep over a
-(qubits × reads) float32 state, SIMD across the reads of a batch, on a thread pool over all usable
-cores; each cluster's qubits are proposed one after another and then the cluster, the qubits in no
+(qubits × reads) float32 state, SIMD across the reads of a batch, about four batches (programmings)
+per kernel call, on a thread pool over all usable cores; each cluster's qubits are proposed one after another and then the cluster, the qubits in no
 cluster last. Every read has its own random streams (initial
 spins, δh, acceptances; δJ per programming), so a sample depends on the seed and the read's
 index only: not on ``batch_size`` nor on the thread count. ``kernel="numpy"``
@@ -120,9 +120,9 @@ Defaults and why
   ``chains`` then.
 - ``batch_size = 128``: reads annealed together. With the compiled kernel a batch never spans two
   programmings (its reads share their couplings), so at the default 100 reads per programming a
-  batch is one programming, padded to the SIMD width (112 lanes with AVX-512, 104 with AVX2); it
-  only sets speed and memory (about
-  8·qubits·batch_size bytes). The numpy kernel used 256 (pass it to reproduce its old samples).
+  batch is one programming, padded to the SIMD width (112 lanes with AVX-512, 104 with AVX2),
+  and about four batches share a kernel call (:func:`_groups`); it only sets speed and memory
+  (about 8·qubits·batch_size bytes per batch). The numpy kernel used 256 (pass it to reproduce its old samples).
 - ``kernel = "numba"``: see *Implementation*.
 
 Timing model
@@ -486,6 +486,23 @@ def _batches(num_reads: int, settings: EmulatorSettings) -> list[tuple[int, int,
     return out
 
 
+#: batches (programmings) annealed together in one kernel call; see :func:`_groups`
+GROUP_BATCHES = 4
+
+
+def _groups(batches: list[tuple[int, int, int]], *, threads: int, per_read: bool) -> list[list[tuple[int, int, int]]]:
+    """Consecutive batches in groups of about :data:`GROUP_BATCHES`, one kernel call each, and a
+    number of groups that is a multiple of ``threads`` where there are enough, so that the threads
+    finish together. A move's latency is paid once per call whatever its lanes, so four
+    programmings of 100 reads in one call anneal some 25 % faster per read than one at a time
+    (``bench/bench_emulator.py``); more adds little, as the state then spills out of the core's
+    cache. Per-read couplings (``noise_refresh="read"``) take one batch per call."""
+    if per_read or len(batches) <= threads:
+        return [[b] for b in batches]
+    count = threads * max(1, round(len(batches) / (threads * GROUP_BATCHES)))
+    return [[batches[k] for k in part] for part in np.array_split(np.arange(len(batches)), count)]
+
+
 def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, settings: EmulatorSettings,
                      seq: np.random.SeedSequence, num_threads: int | None) -> tuple[np.ndarray, int]:
     """Final states (num_reads × n, int8, internal order) from the compiled kernel, and the threads
@@ -512,37 +529,44 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
     betas = np.ascontiguousarray(betas, dtype=np.float64)
     out = np.empty((num_reads, n), dtype=np.int8)
 
-    def run(batch: tuple[int, int, int]) -> None:
-        first, reads, programming = batch
-        R = -(-reads // SIMD_LANES) * SIMD_LANES
+    def run(group: list[tuple[int, int, int]]) -> None:
+        # every batch's reads padded to whole SIMD registers (the padding lanes annealed and
+        # discarded): a loop over the reads then has no scalar remainder
+        lanes = [-(-reads // SIMD_LANES) * SIMD_LANES for _, reads, _ in group]
+        seg = np.concatenate([[0], np.cumsum(lanes)]).astype(np.int64)
+        R = int(seg[-1])
         S = _aligned((n + 1, R))
         H = _aligned((n, R))
         gens = list(_aligned((4, R), np.uint32))
         if h_call is not None:
             H[:] = h_call[:, None]
-        kern.start_batch(key_reads, first, S[:, :reads], H[:, :reads], model.h, sigma_h, h_call is not None,
-                         *(g[:reads] for g in gens))
-        if R > reads:  # padding lanes: annealed and discarded
-            kern.start_batch(key_reads, _PAD_READ + first, S[:, reads:], H[:, reads:], model.h, sigma_h,
-                             h_call is not None, *(g[reads:] for g in gens))
+        for (first, reads, _), a, b in zip(group, seg[:-1], seg[1:]):
+            for lo, hi, read0 in ((a, a + reads, first), (a + reads, b, _PAD_READ + first)):
+                if hi > lo:
+                    kern.start_batch(key_reads, read0, S[:, lo:hi], H[:, lo:hi], model.h, sigma_h,
+                                     h_call is not None, *(g[lo:hi] for g in gens))
         scratch = _aligned((2 + max(model.max_cluster_size, 1), R))
-        if programming >= 0:
-            kern.anneal_shared(S, H, couplings(programming), *index, betas, *gens, scratch)
+        if group[0][2] >= 0:
+            J = np.stack([couplings(programming) for _, _, programming in group])
+            kern.anneal_shared(S, H, J, seg, *index, betas, *gens, scratch)
         else:
             JR = np.zeros((E + 1, R), np.float32)
+            (first, reads, _), = group
             for lane in range(R):
                 JR[:, lane] = couplings(first + lane if lane < reads else _PAD_READ + first + lane)
             kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
-        out[first:first + reads] = S[:n, :reads].T
+        for (first, reads, _), a in zip(group, seg[:-1]):
+            out[first:first + reads] = S[:n, a:a + reads].T
 
     batches = _batches(num_reads, s)
     threads = max(1, min(num_threads or usable_cores(), len(batches)))
+    groups = _groups(batches, threads=threads, per_read=s.noise_refresh == "read")
     if threads == 1:
-        for batch in batches:
-            run(batch)
+        for group in groups:
+            run(group)
     else:
         with ThreadPoolExecutor(max_workers=threads) as pool:
-            list(pool.map(run, batches))
+            list(pool.map(run, groups))
     return out, threads
 
 
