@@ -2,15 +2,24 @@
 
 Generates the default day (``SyntheticDayParams()``, seed ``DEFAULT_SEED``), or reads a
 TrajDataV2 file, runs the study's conflict rules at every d_max (detect once at 60, restrict,
-cluster with the study rule, components) and prints, per d_max, synthetic vs study for the five
-statistics with relative errors, plus the largest component at d_max = 60. Exit code 1 when any
-statistic is off by more than 25 % or the largest component is outside 150-400 flights.
+cluster with the study rule, components) and prints every calibration target beside the day's
+value (issue 17):
+
+- per d_max, synthetic vs study for the five statistics (45 cells), each within ±25 %;
+- the largest component at d_max = 60: its flights and its conflicts, each within ±25 % of the
+  study's 257 and 4,068;
+- per d_max, the treewidth–size slope γ (as ``task=dataset_stats`` computes it), which must exceed
+  the baseline's γ at every d_max ≥ 9. The baseline (``bench/calibration_baseline.json``,
+  written by ``--write-baseline``) is the day shipped before issue 17, whose components were
+  thinner than the study's.
+
+Exit code 1 when any target is missed.
 
     .venv/bin/python bench/calibrate_synthetic.py                 # the default day
     .venv/bin/python bench/calibrate_synthetic.py --file data/synthetic_nat_day.trajdata.gz
     .venv/bin/python bench/calibrate_synthetic.py --write-data --write-docs
-        # also rewrite data/synthetic_nat_day.trajdata.gz, docs/calibration.md and
-        # docs/synthetic_day_routes.png
+        # also rewrite data/synthetic_nat_day.trajdata.gz, docs/calibration.md (its d0_max section,
+        # between markers, is kept) and docs/synthetic_day_routes.png
 """
 
 from __future__ import annotations
@@ -22,11 +31,15 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from atmexp.data.synthetic import DEFAULT_SEED, SyntheticDayParams, generate_day, route_graph, schedule  # noqa: E402
-from atmexp.instances.summary import dataset_summary  # noqa: E402
+from atmexp.instances.graph import components, conflict_graph  # noqa: E402
+from atmexp.instances.stats import component_treewidths, treewidth_slope  # noqa: E402
+from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts  # noqa: E402
 
 STATS = ("raw_point_conflicts", "clustered_conflicts", "flights_in_conflict_graph", "isolated_flights",
          "connected_components_excluding_isolated")
@@ -36,7 +49,9 @@ OURS = {"raw_point_conflicts": "raw_conflicts", "clustered_conflicts": "clustere
 SHORT = {"raw_point_conflicts": "raw", "clustered_conflicts": "clustered", "flights_in_conflict_graph": "in graph",
          "isolated_flights": "isolated", "connected_components_excluding_isolated": "components"}
 TOLERANCE = 0.25
-LARGEST_RANGE = (150, 400)
+GAMMA_FROM = 9  # γ must rise at every d_max from here on
+TREEWIDTH_EXACT_LIMIT = 16  # as task=dataset_stats
+BASELINE = ROOT / "bench" / "calibration_baseline.json"
 REFERENCE = ROOT.parent / "shared" / "reference" / "paper-statistics.json"
 SHIPPED = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 
@@ -82,20 +97,73 @@ def text_table(rows: list[dict]) -> str:
 
 def table_lines(rows: list[dict], largest: tuple[int, int], ref: dict) -> list[str]:
     """The calibration table, a blank line and the largest-component line (docs and README)."""
-    ref_l = ref["largest_component_d_max_60"]
     out = ["| d_max | raw conflicts (synthetic / study / err) | clustered conflicts | flights in graph "
            "| isolated flights | components |",
            "|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         cells = [f"{r[s][0]:,} / {r[s][1]:,} / {r[s][2]:+.1%}" for s in STATS]
         out.append(f"| {r['d_max']} | " + " | ".join(cells) + " |")
-    return out + ["", f"Largest component at d_max = 60: **{largest[0]} flights, {largest[1]:,} conflicts** "
-                  f"(study: {ref_l['flights']} flights, {ref_l['conflicts']:,} conflicts; target 150–400 flights).",
-                  ""]
+    return out + ["", largest_line(largest, ref), ""]
 
 
-def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, ok: bool, seconds: float,
-             sha: str | None) -> str:
+def largest_checks(largest: tuple[int, int], ref: dict) -> dict[str, tuple[int, int, float, bool]]:
+    """{flights, conflicts}: (day, study, relative error, within ±25 %) for the largest component at
+    d_max = 60."""
+    ref_l = ref["largest_component_d_max_60"]
+    out = {}
+    for key, ours in zip(("flights", "conflicts"), largest):
+        err = (ours - ref_l[key]) / ref_l[key]
+        out[key] = (ours, ref_l[key], err, abs(err) <= TOLERANCE)
+    return out
+
+
+def largest_line(largest: tuple[int, int], ref: dict) -> str:
+    c = largest_checks(largest, ref)
+    return ("Largest component at d_max = 60: **{} flights, {:,} conflicts** (study: {} flights, {:,} conflicts; "
+            "errors {:+.1%} and {:+.1%}, target ±25 % each: {})").format(
+        c["flights"][0], c["conflicts"][0], c["flights"][1], c["conflicts"][1], c["flights"][2], c["conflicts"][2],
+        "met" if c["flights"][3] and c["conflicts"][3] else "**not met**")
+
+
+def gamma_checks(gamma: dict[int, tuple[float, float]], baseline: dict | None) -> list[tuple]:
+    """(d_max, γ, stderr, baseline γ or None, risen or None) per d_max; risen is required from
+    d_max = GAMMA_FROM on."""
+    base = {int(k): v for k, v in (baseline or {}).get("gamma", {}).items()}
+    rows = []
+    for d, (g, se) in sorted(gamma.items()):
+        b = base.get(d)
+        rows.append((d, g, se, b, None if b is None or d < GAMMA_FROM else g > b))
+    return rows
+
+
+def gamma_lines(rows: list[tuple], baseline: dict | None) -> list[str]:
+    if baseline is None:
+        head = "γ per d_max (no baseline file, so the rise is not checked):"
+    else:
+        head = (f"Treewidth–size slope γ (± standard error) per d_max, against the baseline day "
+                f"(sha256 `{baseline['day_sha256'][:12]}…`, `bench/calibration_baseline.json`); the target "
+                f"is a rise at every d_max ≥ {GAMMA_FROM}:")
+    out = [head, "", "| d_max | γ (this day) | γ (baseline) | risen |", "|---:|---:|---:|:---:|"]
+    for d, g, se, b, risen in rows:
+        out.append(f"| {d} | {g:.3f} ± {se:.3f} | {'—' if b is None else f'{b:.3f}'} | "
+                   f"{'—' if risen is None else ('yes' if risen else '**no**')} |")
+    return out
+
+
+D0MAX_BEGIN, D0MAX_END = "<!-- d0max:begin -->", "<!-- d0max:end -->"
+
+
+def kept_section(path: Path) -> str:
+    """The d0_max section of an existing docs/calibration.md, markers included: it is measured by
+    ``task=discretization`` (20 min), not by this bench, so a rewrite keeps it as it is."""
+    text = path.read_text() if path.exists() else ""
+    _, sep, rest = text.partition(D0MAX_BEGIN)
+    body, sep2, _ = rest.partition(D0MAX_END)
+    return D0MAX_BEGIN + body + D0MAX_END if sep and sep2 else ""
+
+
+def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, gamma_rows: list[tuple],
+             baseline: dict | None, ok: bool, seconds: float, sha: str | None, kept: str = "") -> str:
     out = ["# Calibration of the synthetic North Atlantic day", "",
            "Synthetic day (`SyntheticDayParams()`, seed "
            f"{DEFAULT_SEED}, 984 flights) vs the study's published statistics "
@@ -103,17 +171,21 @@ def markdown(rows: list[dict], largest: tuple[int, int], ref: dict, *, ok: bool,
            "< 30 NM, |Δalt| < 1000 ft, |s − t| < d_max + 3 (strict), study clustering, components of "
            "the conflict graph (isolated flights excluded from the component count). Relative error = "
            "(synthetic − study) / study; the target is ±25 % everywhere.", "",
-           *table_lines(rows, largest, ref)]
-    out += [f"All statistics within ±25 %: **{'yes' if ok else 'no'}**. "
-            f"Generation + statistics took {seconds:.0f} s."]
+           *table_lines(rows, largest, ref), *gamma_lines(gamma_rows, baseline), ""]
+    out += [f"Every target met: **{'yes' if ok else 'no'}**. "
+            f"Generation, statistics and treewidths took {seconds:.0f} s."]
     off = [f"{SHORT[st]} at d_max = {r['d_max']} ({r[st][2]:+.1%})" for r in rows for st in STATS
            if abs(r[st][2]) > TOLERANCE]
+    off += [f"largest component's {k} ({v[2]:+.1%})" for k, v in largest_checks(largest, ref).items() if not v[3]]
+    off += [f"γ at d_max = {d} not above the baseline's" for d, _, _, _, risen in gamma_rows if risen is False]
     if off:
-        out += ["", "Outside ±25 %: " + ", ".join(off) + "."]
+        out += ["", "Missed: " + ", ".join(off) + "."]
     if sha:
         out += ["", f"Shipped file `data/synthetic_nat_day.trajdata.gz`: sha256 `{sha}`."]
-    out += ["", "Regenerate this table (and the map, and the shipped file):", "",
+    out += ["", "Regenerate this page (and the map, and the shipped file):", "",
             "```", ".venv/bin/python bench/calibrate_synthetic.py --write-data --write-docs", "```", ""]
+    if kept:
+        out += [kept, ""]
     return "\n".join(out)
 
 
@@ -185,6 +257,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reference", type=Path, default=REFERENCE)
     ap.add_argument("--write-data", action="store_true", help=f"write the day to {SHIPPED.relative_to(ROOT)}")
     ap.add_argument("--write-docs", action="store_true", help="write docs/calibration.md and docs/synthetic_day_routes.png")
+    ap.add_argument("--write-baseline", action="store_true",
+                    help=f"write this day's γ to {BASELINE.relative_to(ROOT)} (the day the rise of γ is measured against)")
     args = ap.parse_args(argv)
     ref = load_reference(args.reference)
     params = SyntheticDayParams()
@@ -197,20 +271,31 @@ def main(argv: list[str] | None = None) -> int:
     else:
         traj = generate_day(params, seed=args.seed, graph=graph)
     t_gen = time.perf_counter() - t0
-    summaries = dataset_summary(traj, max_delays=ref["d_max"])
+    summaries, gamma, tw_cache = [], {}, {}
+    for raw, conf in conflicts_by_max_delay(traj, max_delays=ref["d_max"]):
+        summaries.append(summarize_conflicts(conf, raw_conflicts=raw.num_rows, num_flights=traj.num_flights))
+        comps = components(conf, num_flights=traj.num_flights)
+        tws = component_treewidths(conflict_graph(conf), comps, exact_limit=TREEWIDTH_EXACT_LIMIT, cache=tw_cache)
+        fit = treewidth_slope(np.array([c.num_flights for c in comps]), np.array([tw.value for tw in tws]))
+        gamma[conf.max_delay] = (fit.slope, fit.stderr)
     seconds = time.perf_counter() - t0
     rows, ok = compare(summaries, ref)
     s60 = {s.max_delay: s for s in summaries}[60]
     largest = (s60.largest_component_flights, s60.largest_component_conflicts)
-    in_range = LARGEST_RANGE[0] <= largest[0] <= LARGEST_RANGE[1]
+    largest_ok = all(v[3] for v in largest_checks(largest, ref).values())
+    baseline = json.loads(BASELINE.read_text()) if BASELINE.exists() and not args.write_baseline else None
+    gamma_rows = gamma_checks(gamma, baseline)
+    gamma_ok = baseline is not None and all(risen is not False for *_, risen in gamma_rows)
     print(f"{traj.num_flights} flights, {traj.num_points} points; generate/read {t_gen:.1f} s, "
           f"total {seconds:.1f} s")
     print(text_table(rows))
-    ref_l = ref["largest_component_d_max_60"]
-    print(f"largest component at d_max=60: {largest[0]} flights, {largest[1]} conflicts "
-          f"(study {ref_l['flights']}, {ref_l['conflicts']}; need {LARGEST_RANGE[0]}-{LARGEST_RANGE[1]} flights)")
+    print(largest_line(largest, ref).replace("**", ""))
+    for line in gamma_lines(gamma_rows, baseline):
+        print(line.replace("**", ""))
     worst = max(abs(r[s][2]) for r in rows for s in STATS)
-    print(f"worst relative error {worst:.1%}; all within ±{TOLERANCE:.0%}: {ok}; largest in range: {in_range}")
+    print(f"worst relative error {worst:.1%}; 45 cells within ±{TOLERANCE:.0%}: {ok}; largest component: "
+          f"{largest_ok}; γ risen at every d_max >= {GAMMA_FROM}: {gamma_ok}")
+    ok = ok and largest_ok and gamma_ok
     sha = None
     if args.write_data:
         from atmexp.data.trajdata import write_trajdata
@@ -220,14 +305,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"wrote {SHIPPED} ({SHIPPED.stat().st_size} bytes, sha256 {sha})")
     elif SHIPPED.exists():
         sha = hashlib.sha256(SHIPPED.read_bytes()).hexdigest()
+    if args.write_baseline:
+        day_sha = hashlib.sha256(args.file.read_bytes()).hexdigest() if args.file else sha
+        BASELINE.write_text(json.dumps({"about": "γ per d_max of the baseline day (bench/calibrate_synthetic.py "
+                                                 "--write-baseline)", "day_sha256": day_sha,
+                                        "gamma": {str(d): g for d, (g, _) in sorted(gamma.items())}}, indent=1) + "\n")
+        print(f"wrote {BASELINE}")
     if args.write_docs:
         docs = ROOT / "docs"
         docs.mkdir(exist_ok=True)
-        (docs / "calibration.md").write_text(markdown(rows, largest, ref, ok=ok and in_range, seconds=seconds, sha=sha))
+        page = docs / "calibration.md"
+        page.write_text(markdown(rows, largest, ref, gamma_rows=gamma_rows, baseline=baseline, ok=ok, seconds=seconds,
+                                 sha=sha, kept=kept_section(page)))
         plot_routes(params, docs / "synthetic_day_routes.png", seed=args.seed, graph=graph)
         readme_table(ROOT / "README.md", rows, largest, ref)
         print(f"wrote {docs / 'calibration.md'}, {docs / 'synthetic_day_routes.png'} and the README's table")
-    return 0 if ok and in_range else 1
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

@@ -172,3 +172,20 @@ def treewidth(g: nx.Graph, *, exact_limit: int = EXACT_LIMIT) -> Treewidth:
         value = _exact_dp(g)
         return Treewidth(value, value, True)
     return Treewidth(lower, upper, False)
+
+
+def component_treewidths(graph: nx.Graph, comps, *, exact_limit: int = EXACT_LIMIT,
+                         cache: dict | None = None, progress=None) -> list[Treewidth]:
+    """:func:`treewidth` of every component's subgraph of the conflict graph ``graph``, in the order
+    of ``comps``; components with the same edges (at several d_max) are solved once through
+    ``cache``. ``progress`` wraps the iteration (e.g. :func:`atmexp.progress.progress`)."""
+    cache = {} if cache is None else cache
+    out = []
+    for comp in (progress(comps) if progress else comps):
+        sub = graph.subgraph(comp.flights)
+        key = tuple(sorted(tuple(sorted(e)) for e in sub.edges))
+        if key not in cache:
+            cache[key] = treewidth(sub, exact_limit=exact_limit)
+        out.append(cache[key])
+    return out
+

@@ -15,7 +15,6 @@ import logging
 import tempfile
 from pathlib import Path
 
-import networkx as nx
 import numpy as np
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Optional
@@ -64,10 +63,6 @@ def _csv(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
-def _edge_key(g: nx.Graph) -> tuple:
-    return tuple(sorted(tuple(sorted(e)) for e in g.edges))
-
-
 def _pair_for_map(traj: Trajectories, raw) -> tuple[tuple[int, int] | None, dict[int, np.ndarray]]:
     """The pair with the most raw conflict rows, and the indices of its conflicting points."""
     if raw.num_rows == 0:
@@ -81,7 +76,7 @@ def _pair_for_map(traj: Trajectories, raw) -> tuple[tuple[int, int] | None, dict
 
 @TASKS.register("dataset_stats", schema=DatasetStatsConfig, check=check)
 def run(cfg, rec: "RunRecorder") -> dict[str, float]:
-    from atmexp.instances.stats import Treewidth, degree_fit, treewidth, treewidth_slope
+    from atmexp.instances.stats import Treewidth, component_treewidths, degree_fit, treewidth_slope
 
     task = cfg.task
     traj, report = load_dataset(cfg.dataset)
@@ -108,12 +103,9 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         alpha = degree_fit(degrees)
         comps = components(conf, num_flights=traj.num_flights)
         sizes, widths, exact = [], [], []
-        for comp in progress(comps, desc=f"treewidth d_max={d}", unit="component"):
-            sub = graph.subgraph(comp.flights)
-            key = _edge_key(sub)
-            if key not in tw_cache:
-                tw_cache[key] = treewidth(sub, exact_limit=task.treewidth_exact_limit)
-            tw = tw_cache[key]
+        tws = component_treewidths(graph, comps, exact_limit=task.treewidth_exact_limit, cache=tw_cache,
+                                   progress=lambda c: progress(c, desc=f"treewidth d_max={d}", unit="component"))
+        for comp, tw in zip(comps, tws):
             sizes.append(comp.num_flights)
             widths.append(tw.value)
             exact.append(tw.exact)
