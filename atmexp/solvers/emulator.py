@@ -90,8 +90,8 @@ Implementation
 --------------
 ``kernel="numba"`` (the default, :mod:`atmexp.solvers._emulator_kernel`): a compiled sweep over a
 (qubits × reads) float32 state, SIMD across the reads of a batch, about four batches (programmings)
-per kernel call, on a thread pool over all usable cores; each cluster's qubits are proposed one after another and then the cluster, the qubits in no
-cluster last. Every read has its own random streams (initial
+per kernel call, on a thread pool over all usable cores; each cluster's qubits are proposed one
+after another and then the cluster, the qubits in no cluster last. Every read has its own random streams (initial
 spins, δh, acceptances; δJ per programming), so a sample depends on the seed and the read's
 index only: not on ``batch_size`` nor on the thread count. ``kernel="numpy"``
 (:mod:`atmexp.solvers.emulator_numpy`): the implementation before issue 15, one colour class at a
@@ -122,7 +122,8 @@ Defaults and why
   programmings (its reads share their couplings), so at the default 100 reads per programming a
   batch is one programming, padded to the SIMD width (112 lanes with AVX-512, 104 with AVX2),
   and about four batches share a kernel call (:func:`_groups`); it only sets speed and memory
-  (about 8·qubits·batch_size bytes per batch). The numpy kernel used 256 (pass it to reproduce its old samples).
+  (about 8·qubits·batch_size bytes per batch). The numpy kernel used 256 (pass it to reproduce
+  its old samples).
 - ``kernel = "numba"``: see *Implementation*.
 
 Timing model
@@ -494,8 +495,8 @@ def _groups(batches: list[tuple[int, int, int]], *, threads: int, per_read: bool
     """Consecutive batches in groups of about :data:`GROUP_BATCHES`, one kernel call each, and a
     number of groups that is a multiple of ``threads`` where there are enough, so that the threads
     finish together. A move's latency is paid once per call whatever its lanes, so four
-    programmings of 100 reads in one call anneal some 25 % faster per read than one at a time
-    (``bench/bench_emulator.py``); more adds little, as the state then spills out of the core's
+    programmings of 100 reads in one call anneal some 15–20 % faster per read than one at a time
+    (a microbench of the bench's model, ``docs/emulator.md``); more adds little, as the state then spills out of the core's
     cache. Per-read couplings (``noise_refresh="read"``) take one batch per call."""
     if per_read or len(batches) <= threads:
         return [[b] for b in batches]
