@@ -8,6 +8,7 @@ import os
 import pickle
 
 import numpy as np
+import pytest
 from mlflow.tracking import MlflowClient
 
 from atmexp.cache import DiskCache
@@ -66,6 +67,7 @@ def test_killed_writer_leaves_no_entry(tmp_path):
     assert cache.get("test", cache.key("test", KEY)) is not None
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_repeated_run_hits_the_embedding_cache(cli, tmp_path):
     cache = tmp_path / "cache"
     for _ in range(2):

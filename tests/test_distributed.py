@@ -50,6 +50,7 @@ def tracking_server(tmp_path):
     proc.wait(timeout=30)
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_submitit_local_sweep_against_tracking_server(tmp_path, tracking_server):
     cmd = [
         sys.executable, "-m", "atmexp", "-m", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",

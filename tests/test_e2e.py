@@ -8,6 +8,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+import pytest
 
 from conftest import FAST
 
@@ -159,6 +160,7 @@ def test_other_encodings_on_a_study_instance_reach_the_brute_force_optimum(cli, 
         assert m["logical_couplers"] > 0 and run.data.params["encoding.name"] == encoding
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_replay_task_rescores_a_run_offline(cli):
     res = cli(*FAST)
     assert res.returncode == 0, res.stderr

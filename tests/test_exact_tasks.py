@@ -61,6 +61,7 @@ def assert_d0max_row(row: dict, inst) -> None:
         assert below is None or below > tdc
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_discretization_task_equals_enumeration(cli, day):
     path, comps = day
     i18 = comps[18]

@@ -131,6 +131,7 @@ def test_report_renders_in_headless_browser(shrunk_report, tmp_path):
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     """Two instances, one Δ_d, the three encodings: every child logs its sizes on the three targets,
     the parent the per-encoding table, the grouped aggregate and the figure."""
@@ -161,6 +162,7 @@ def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     assert "one_hot_dd9_logical_qubits_median" in parent.data.metrics
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_shrunk_models_compare_leaves_table_and_figure(module_cli):
     """Two 2-flight components, every model: the children log the model and its optimum, the parent
     the per-model table (baseline first, counts of feasible instances), the aggregate and the figure."""

@@ -195,6 +195,7 @@ def test_path_order_comes_from_the_conflict_minutes():
     assert Instance.from_dict(inst.to_dict()).fingerprint == replace(inst, conflict_times=None).fingerprint
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_cli_runs_each_model_and_logs_it(module_cli):
     base = ["instance=random", "instance.num_flights=3", "instance.num_conflicts=3", "instance.seed=5",
             "discretization.delay_step=3", "discretization.max_delay=9", "solver=sa", "solver.num_reads=300"]

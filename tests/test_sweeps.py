@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 
 QUICK = ["instance=random", "instance.num_flights=4", "instance.num_conflicts=4", "solver=sa",
          "solver.num_reads=50", "solver.num_sweeps=50", "embedding.tries=1", "metrics.bootstrap_resamples=50"]
@@ -22,6 +24,7 @@ def sweep_runs(cli):
     return parents, kids
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_twenty_parallel_jobs_lose_no_run(cli):
     res = cli(*QUICK, "solver.seed=range(0,20)", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", multirun=True)
     assert res.returncode == 0, res.stderr[-2000:]
@@ -34,6 +37,7 @@ def test_twenty_parallel_jobs_lose_no_run(cli):
     assert {"summary.csv", "aggregate.csv"} <= names
 
 
+@pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     # Eight quick jobs: the kill lands after two have finished, with room to spare, even when the
     # store is slow to answer the first poll (a sweep of four sometimes finished before the kill).

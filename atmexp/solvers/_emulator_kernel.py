@@ -30,7 +30,10 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 
 - u ∈ {0, …, 2^24 − 1} is the top 24 bits of the read's generator;
 - 2^x for x ∈ [−25, 0] is 2^k · 2^f with k = round(x), 2^f from Cephes' ``exp2f`` polynomial on
-  [−½, ½] (relative error below 2·10^-7, float32's resolution) and 2^k an integer shift;
+  [−½, ½] (relative error below 2·10^-7, float32's resolution), and the threshold P·2^24 is 2^f
+  with k + 24 added to its exponent bits: exact (the same float as p·2^(k+24)), and 8 of the
+  flip loop's 66 instructions per vector fewer than the shift 1 << (k + 24), which numba types as
+  int64 and so computes in 64-bit lanes, and its conversion;
 - the move is taken when u + 1 ≤ P·2^24, i.e. with probability ⌊P·2^24⌋/2^24, as in the numpy
   kernel (moves less likely than 2^-24 are never taken);
 - a qubit's couplers are padded to 6 + a multiple of 4 (zero couplings to an all-zero state row),
@@ -145,7 +148,8 @@ def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
         p = p * f + np.float32(2.402264791363012e-1)
         p = p * f + np.float32(6.931472028550421e-1)
         p = p * f + np.float32(1.0)
-        thr = p * np.float32(np.int32(np.int32(1) << np.int32(k + np.int32(25)))) * np.float32(0.5)
+        # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
+        thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
         out = np.uint32(a0 + a3)
         t = np.uint32(a1 << np.uint32(9))
@@ -176,7 +180,8 @@ def _cluster_sign(g, c, s0, s1, s2, s3):
         p = p * f + np.float32(2.402264791363012e-1)
         p = p * f + np.float32(6.931472028550421e-1)
         p = p * f + np.float32(1.0)
-        thr = p * np.float32(np.int32(np.int32(1) << np.int32(k + np.int32(25)))) * np.float32(0.5)
+        # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
+        thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
         out = np.uint32(a0 + a3)
         t = np.uint32(a1 << np.uint32(9))
