@@ -38,6 +38,7 @@ from scipy import sparse
 from scipy.ndimage import gaussian_filter1d
 from scipy.sparse.csgraph import dijkstra
 
+from atmexp.data import libm
 from atmexp.data.wind import JetStream, ground_speed
 from atmexp.standards import EARTH_RADIUS_KM
 
@@ -45,22 +46,22 @@ from atmexp.standards import EARTH_RADIUS_KM
 def to_unit(lat_deg: np.ndarray, lon_deg: np.ndarray) -> np.ndarray:
     """Unit vectors (…, 3) on the sphere for latitudes/longitudes in degrees."""
     la, lo = np.radians(lat_deg), np.radians(lon_deg)
-    c = np.cos(la)
-    return np.stack([c * np.cos(lo), c * np.sin(lo), np.sin(la)], axis=-1)
+    c = libm.cos(la)
+    return np.stack([c * libm.cos(lo), c * libm.sin(lo), libm.sin(la)], axis=-1)
 
 
 def from_unit(xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(latitude, longitude) in degrees of (…, 3) vectors (normalised first)."""
     n = xyz / np.linalg.norm(xyz, axis=-1, keepdims=True)
-    return np.degrees(np.arcsin(np.clip(n[..., 2], -1.0, 1.0))), np.degrees(np.arctan2(n[..., 1], n[..., 0]))
+    return np.degrees(libm.arcsin(np.clip(n[..., 2], -1.0, 1.0))), np.degrees(libm.arctan2(n[..., 1], n[..., 0]))
 
 
 def great_circle_km(lat1, lon1, lat2, lon2) -> np.ndarray:
     """Haversine great-circle distance in km."""
     p1, p2 = np.radians(lat1), np.radians(lat2)
     dp, dl = p2 - p1, np.radians(np.asarray(lon2) - np.asarray(lon1))
-    h = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
-    return 2.0 * EARTH_RADIUS_KM * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
+    h = libm.sin(dp / 2) ** 2 + libm.cos(p1) * libm.cos(p2) * libm.sin(dl / 2) ** 2
+    return 2.0 * EARTH_RADIUS_KM * libm.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
 
 
 def _course_and_midpoint(lat1, lon1, lat2, lon2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -71,9 +72,9 @@ def _course_and_midpoint(lat1, lon1, lat2, lon2) -> tuple[np.ndarray, np.ndarray
     mlat, mlon = from_unit(m)
     d = b - a  # chord direction, tangent at the midpoint
     la, lo = np.radians(mlat), np.radians(mlon)
-    east = np.stack([-np.sin(lo), np.cos(lo), np.zeros_like(lo)], axis=-1)
-    north = np.stack([-np.sin(la) * np.cos(lo), -np.sin(la) * np.sin(lo), np.cos(la)], axis=-1)
-    course = np.degrees(np.arctan2((d * east).sum(-1), (d * north).sum(-1)))
+    east = np.stack([-libm.sin(lo), libm.cos(lo), np.zeros_like(lo)], axis=-1)
+    north = np.stack([-libm.sin(la) * libm.cos(lo), -libm.sin(la) * libm.sin(lo), libm.cos(la)], axis=-1)
+    course = np.degrees(libm.arctan2((d * east).sum(-1), (d * north).sum(-1)))
     return course, mlat, mlon
 
 
@@ -83,16 +84,16 @@ def segment_times_xyz(a: np.ndarray, b: np.ndarray, *, tas_ms: float | np.ndarra
     Same maths: great-circle length over the wind-triangle ground speed at the midpoint.
     """
     dot = np.clip((a * b).sum(-1), -1.0, 1.0)
-    dist_m = np.arccos(dot) * EARTH_RADIUS_KM * 1000.0
+    dist_m = libm.arccos(dot) * EARTH_RADIUS_KM * 1000.0
     m = a + b
     m = m / np.linalg.norm(m, axis=-1, keepdims=True)
-    mlat = np.arcsin(np.clip(m[..., 2], -1.0, 1.0))
-    mlon = np.arctan2(m[..., 1], m[..., 0])
+    mlat = libm.arcsin(np.clip(m[..., 2], -1.0, 1.0))
+    mlon = libm.arctan2(m[..., 1], m[..., 0])
     d = b - a
-    sl, cl = np.sin(mlon), np.cos(mlon)
+    sl, cl = libm.sin(mlon), libm.cos(mlon)
     d_east = -d[..., 0] * sl + d[..., 1] * cl
-    d_north = -np.sin(mlat) * (d[..., 0] * cl + d[..., 1] * sl) + np.cos(mlat) * d[..., 2]
-    course = np.degrees(np.arctan2(d_east, d_north))
+    d_north = -libm.sin(mlat) * (d[..., 0] * cl + d[..., 1] * sl) + libm.cos(mlat) * d[..., 2]
+    course = np.degrees(libm.arctan2(d_east, d_north))
     u, v = wind.wind(np.degrees(mlat), np.degrees(mlon))
     return dist_m / ground_speed(tas_ms, course, u, v)
 
@@ -274,19 +275,25 @@ def positions_at(xyz: np.ndarray, times_s: np.ndarray, query_s: np.ndarray) -> n
 
 
 def relax_route(xyz: np.ndarray, *, wind: JetStream, tas_ms: float, spacing_km: float,
-                max_shift_km: float, max_iter: int = 300) -> np.ndarray:
+                max_shift_km: float, max_iter: int = 100, tol_km: float = 1e-3) -> np.ndarray:
     r"""Relax a route to the nearby continuous minimum-time path.
 
     A shortest path on a lattice is optimal only among lattice paths: between two of its headings
     every staircase mix costs the same, so Dijkstra returns an arbitrary, boxy one. Here the
     route is resampled to nodes ``spacing_km`` apart, node k may move by x_k along the fixed
     normal n_k of the starting curve (P_k = normalise(Q_k + x_k n_k / R)), and the total time
-    T(x) = Σ_k τ(P_k → P_{k+1}) is minimised with L-BFGS-B, |x_k| ≤ ``max_shift_km``, endpoints
-    fixed. x_k enters only the two segments next to node k, so the whole gradient costs two
-    vectorised evaluations of central differences.
-    """
-    from scipy.optimize import minimize
+    T(x) = Σ_k τ(P_k → P_{k+1}) is minimised, |x_k| ≤ ``max_shift_km``, endpoints fixed.
 
+    x_k enters only the two segments next to node k, so the Hessian of T is tridiagonal: each
+    step is a damped Newton step (Levenberg–Marquardt), (H + λI) s = −∇T, with ∇T and H from
+    central differences (nine vectorised evaluations of the segment times) and the system solved
+    by elimination along the route. λ falls after a step that lowers T and rises after one that
+    does not; the iteration stops when no node moves by more than ``tol_km``. Why not a library
+    optimiser: L-BFGS-B takes its inner products from the BLAS, whose kernels (and so whose
+    rounding) differ per CPU, and its path amplifies that rounding: under another OpenBLAS kernel
+    on the same machine the routes moved by 1 cm (median) to 32 m, enough to change a few
+    conflicts of the day. Every operation here is elementwise or a fixed-order sum.
+    """
     q = resample_polyline(xyz, spacing_km=spacing_km)
     if len(q) < 3:
         return xyz
@@ -308,18 +315,60 @@ def relax_route(xyz: np.ndarray, *, wind: JetStream, tas_ms: float, spacing_km: 
 
     h = 0.5  # km
 
-    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
-        p = points(x)
-        f = float(seg_time(p[:-1], p[1:]).sum())
-        inner = p[1:-1]
-        grads = []
-        for sign in (1.0, -1.0):
-            moved = inner + (sign * h / EARTH_RADIUS_KM) * normal[1:-1]
-            moved /= np.linalg.norm(moved, axis=1, keepdims=True)
-            grads.append(seg_time(p[:-2], moved) + seg_time(moved, p[2:]))
-        return f, (grads[0] - grads[1]) / (2 * h)
+    def newton_system(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """∇T, diag H and the off-diagonal H_{k,k+1} at x (interior nodes)."""
+        p, up, dn = points(x), points(x + h), points(x - h)
+        centre = seg_time(p[:-2], p[1:-1]) + seg_time(p[1:-1], p[2:])
+        plus = seg_time(p[:-2], up[1:-1]) + seg_time(up[1:-1], p[2:])
+        minus = seg_time(p[:-2], dn[1:-1]) + seg_time(dn[1:-1], p[2:])
+        grad = (plus - minus) / (2 * h)
+        diag = (plus - 2 * centre + minus) / (h * h)
+        off = (seg_time(up[1:-2], up[2:-1]) - seg_time(up[1:-2], dn[2:-1]) - seg_time(dn[1:-2], up[2:-1])
+               + seg_time(dn[1:-2], dn[2:-1])) / (4 * h * h)
+        return grad, diag, off
 
-    x0 = np.zeros(len(q) - 2)
-    res = minimize(fun, x0, jac=True, method="L-BFGS-B",
-                   bounds=[(-max_shift_km, max_shift_km)] * len(x0), options={"maxiter": max_iter, "ftol": 1e-7})
-    return points(res.x)
+    def solve(diag: np.ndarray, off: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+        """The symmetric tridiagonal system by elimination; None unless positive definite."""
+        m = len(diag)
+        d, r = np.empty(m), np.empty(m)
+        d[0], r[0] = diag[0], rhs[0]
+        for k in range(1, m):
+            if not d[k - 1] > 0:
+                return None
+            w = off[k - 1] / d[k - 1]
+            d[k] = diag[k] - w * off[k - 1]
+            r[k] = rhs[k] - w * r[k - 1]
+        if not d[-1] > 0:
+            return None
+        out = np.empty(m)
+        out[-1] = r[-1] / d[-1]
+        for k in range(m - 2, -1, -1):
+            out[k] = (r[k] - off[k] * out[k + 1]) / d[k]
+        return out
+
+    def total(x: np.ndarray) -> float:
+        p = points(x)
+        return float(seg_time(p[:-1], p[1:]).sum())
+
+    x = np.zeros(len(q) - 2)
+    f = total(x)
+    lam = 0.0
+    for _ in range(max_iter):
+        grad, diag, off = newton_system(x)
+        # λ in units of the typical curvature, so the rule does not depend on the route's length
+        unit = float(np.abs(diag).mean()) or 1.0
+        while True:
+            step = solve(diag + lam * unit, off, -grad)
+            if step is not None:
+                new = np.clip(x + step, -max_shift_km, max_shift_km)
+                f_new = total(new)
+                if f_new < f:
+                    break
+            lam = max(4.0 * lam, 1e-3)
+            if lam > 1e12:
+                return points(x)
+        moved = float(np.abs(new - x).max())
+        x, f, lam = new, f_new, lam / 4.0 if lam > 1e-3 else 0.0
+        if moved < tol_km:
+            break
+    return points(x)

@@ -17,11 +17,13 @@ physics, so that the conflict graph it produces has the same structure:
    midnight UTC, so minutes beyond 1440 occur. A small share of business jets (``bizjet_*``) flies
    at any time of day, above the airline levels.
 3. **Level and speed.** A constant flight level per flight, drawn from per-direction weights over
-   1000 ft steps. No eastbound-odd / westbound-even rule: on the North Atlantic's organised track
-   system every level is used in the direction of the tracks of the moment, so the weights only say
-   which levels the traffic favours (a peak at FL350, falling off geometrically). A constant Mach
-   number per flight, from which the true airspeed follows at the level's ISA temperature:
-   :math:`V = M \sqrt{γ R T(h)}`, :math:`T = 288.15 - 0.0065 h` K below 11 km and 216.65 K above.
+   1000 ft steps (a bell around FL340). The bank flights cross the ocean in the hours of their
+   direction's organised track system, on which every level is used in the direction of the
+   tracks, so they draw from all the weights. The off-bank flights cross outside those hours,
+   where the ICAO semicircular rule holds: eastbound at odd levels (FL330, FL350, …), westbound at
+   even ones (``off_bank_levels``). A constant Mach number per flight, from which the true
+   airspeed follows at the level's ISA temperature: :math:`V = M \sqrt{γ R T(h)}`,
+   :math:`T = 288.15 - 0.0065 h` K below 11 km and 216.65 K above.
 4. **Wind-optimal routes.** The minimum-time path of each city pair and direction through a
    static meandering jet (:mod:`atmexp.data.wind`), found by Dijkstra on a wind-weighted
    latitude/longitude graph, then smoothed and relaxed to the continuous optimum
@@ -38,15 +40,26 @@ physics, so that the conflict graph it produces has the same structure:
    descent (``descent_km`` before the destination), sampled at every integer minute of the clock,
    at the flight's constant level. Climb and descent are left out as in the study's data set.
 
-Calibration notes. The lateral offsets (15 km, tapered over 1500 km) took raw conflicts from
-+24..+29 % to +19..+23 % of the study's with clustered conflicts unchanged (within +4 %). The one
-cell still outside ±25 % is isolated flights at d_max = 36 (71 vs 56): over seeds 1-3 the
-isolated count at d_max 18-36 runs +20..+35 % high and the component count falls off too fast
-beyond d_max 24, so this is the model's shape (too few flights that stay alone at every d_max,
-too many that join only at d_max ≥ 48), not the draw. Concentrating the levels (fewer flights at
-FL320/FL380) fixes isolated but inflates raw/clustered conflicts and the largest component
-(> 400); flattening them does the reverse. Wider banks (σ 60 min) with more levels near FL350
-bring raw to ±15 % but push the largest component past 400.
+Calibration notes (issue 17; the figures are ``bench/calibrate_synthetic.py`` with one knob put
+back at a time). The day before had every level open to every flight, peaked at FL350 (40 % of
+the traffic on one level): its largest component at d_max = 60 was that level's flights, east
+and west together (390 flights, 5,996 conflicts against the study's 257 and 4,068), and its
+components were thin (γ 0.05-0.15). Two mechanisms moved it:
+
+- *Levels by direction outside the track hours* (``off_bank_levels="semicircular"``): off-bank
+  flights can meet only their own direction on a level. It is what raised γ (at d_max = 9/12/18:
+  0.069/0.083/0.102 with ``"any"``, 0.100/0.123/0.157 with it) and it moved isolated flights and
+  components from +23 % and +25 % (at their worst d_max) to −22 % and −23 %.
+- *The level bell* (centre FL337.6 eastbound, FL339.8 westbound, two or three levels carrying the
+  bulk instead of one): it shrank the largest component from 358 flights and 6,407 conflicts (the
+  old weights) to 293 and 4,203, and raw conflicts from +31 % to +15 %.
+
+Wider lateral offsets (25.7 km, from 15) took raw conflicts from +24 % to +15 % and isolated
+flights from −27 % to −22 % (worst d_max); the banks' spreads (52.9 and 38.9 min, from 46.1 and
+48.5) and the off-bank share (27.7 %, from 31.4 %) changed no target by more than 10 points.
+The remaining weak spots are isolated flights and components at d_max 36-60 (−12..−23 %). The
+organised tracks themselves (one route for many city pairs) and Mach-number spacing on a track
+were not needed and are not modelled.
 
 Everything random comes from one ``numpy.random.Generator`` seeded by ``seed``: same parameters
 and seed give bit-identical arrays.
@@ -62,6 +75,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from atmexp.data import libm
 from atmexp.data.airports import AIRPORTS, CITY_PAIRS
 from atmexp.data.routing import RouteGrid, WindGraph, cumulative_km, cumulative_times_s, from_unit, positions_at
 from atmexp.data.trajectories import Trajectories
@@ -69,8 +83,18 @@ from atmexp.data.wind import JetStream
 from atmexp.standards import EARTH_RADIUS_KM
 
 FT_M = 0.3048
-_GEOMETRIC_LEVELS: tuple[tuple[int, float], ...] = tuple(
-    (fl, round(0.437 ** (abs(fl - 350) / 10), 4)) for fl in range(320, 390, 10))
+
+
+def gaussian_levels(centre: float, sd: float) -> tuple[tuple[int, float], ...]:
+    """(flight level, weight) for FL300-FL400, weight exp(−½((FL − centre)/sd)²) to 4 decimals,
+    levels below 0.01 left out.
+
+    >>> gaussian_levels(340, 5)
+    ((330, 0.1353), (340, 1.0), (350, 0.1353))
+    """
+    out = ((fl, round(float(np.exp(-0.5 * ((fl - centre) / sd) ** 2)), 4)) for fl in range(300, 410, 10))
+    return tuple((fl, w) for fl, w in out if w > 0.01)
+
 BIZJET_CARRIERS: tuple[str, ...] = ("EJA", "NJE", "VJT")
 """NetJets (US), NetJets Europe, VistaJet: names for the business-jet flights."""
 DEFAULT_SEED = 20120729
@@ -93,25 +117,31 @@ class SyntheticDayParams:
     # Schedule banks (local time at the origin airport).
     east_departure_local_h: float = 20.57
     """Eastbound bank centre: evening departures from North America."""
-    east_departure_spread_min: float = 46.1
+    east_departure_spread_min: float = 52.9
     west_departure_local_h: float = 9.11
     """Westbound bank centre: morning departures from Europe."""
-    west_departure_spread_min: float = 48.5
+    west_departure_spread_min: float = 38.9
     spread_clip_sigma: float = 2.5
     """Departure offsets are clipped at this many spreads (a bank has an end)."""
-    off_bank_fraction: float = 0.314
+    off_bank_fraction: float = 0.277
     """Share of airline flights outside the banks (daylight eastbound flights, afternoon and
     evening westbound ones), with local departure times uniform in ``off_bank_local_h``."""
     off_bank_local_h: tuple[float, float] = (8.0, 23.0)
     """Local departure window of the off-bank flights: the airports' day, from the end of the
     morning's long-haul arrivals' peak to the night curfews."""
+    off_bank_levels: str = "semicircular"
+    """Levels of the off-bank flights: ``"any"`` (their direction's weights, as the bank
+    flights), or ``"semicircular"``: they cross the ocean outside the hours of their direction's
+    organised tracks, where the ICAO semicircular rule holds, eastbound at odd levels (FL330,
+    FL350, …) and westbound at even ones, drawn by the same weights restricted to those levels."""
     pair_weight_exponent: float = 1.048
     """Traffic share ∝ weight**exponent: >1 concentrates traffic on the trunk routes."""
-    # Levels: (flight level, weight) per direction; weight 0.437**(|FL - 350| / 10): FL350 (the
-    # optimum of a long-haul twin at trans-Atlantic weights) carries ~40 % of the airline traffic,
-    # FL320-FL380 all of it.
-    east_levels: tuple[tuple[int, float], ...] = _GEOMETRIC_LEVELS
-    west_levels: tuple[tuple[int, float], ...] = _GEOMETRIC_LEVELS
+    # Levels: (flight level, weight) per direction, a bell over the cruise levels of long-haul
+    # twins at trans-Atlantic weights, its centre and spread fitted to the calibration targets
+    # (docs/calibration.md): eastbound mostly FL330-FL340, westbound spread wider. The bank flights
+    # use every level, the off-bank ones only their direction's (``off_bank_levels``).
+    east_levels: tuple[tuple[int, float], ...] = gaussian_levels(337.6, 10.2)
+    west_levels: tuple[tuple[int, float], ...] = gaussian_levels(339.8, 15.0)
     # Business aviation: unscheduled, any time of day, above the airline levels.
     bizjet_fraction: float = 0.01
     """Share of the day's flights that are business jets (both directions, equally)."""
@@ -130,7 +160,7 @@ class SyntheticDayParams:
     climb_min: int = 20
     descent_km: float = 200.0
     # Per-flight route diversity.
-    route_offset_sd_km: float = 15.0
+    route_offset_sd_km: float = 25.7
     """Standard deviation of each flight's lateral offset from its city pair's wind-optimal route
     (positive to the left of the track), reached ``route_offset_taper_km`` after the origin and
     kept until as far before the destination. Flights of one city pair are not all planned on one
@@ -189,12 +219,12 @@ def _levels(spec: tuple[tuple[int, float], ...], rng: np.random.Generator, n: in
 def schedule(params: SyntheticDayParams, *, seed: int) -> list[FlightPlan]:
     """The day's flight plans, sorted by (departure, name); flight numbers follow that order."""
     rng = np.random.default_rng(seed)
-    w = np.array([wt for _, _, wt in CITY_PAIRS], dtype=float) ** params.pair_weight_exponent
+    w = libm.power(np.array([wt for _, _, wt in CITY_PAIRS], dtype=float), params.pair_weight_exponent)
     n_biz = int(round(params.num_flights * params.bizjet_fraction))
     n_airline = params.num_flights - n_biz
     n_east = int(round(n_airline * params.eastbound_fraction))
     counts = {True: allocate(w, n_east), False: allocate(w, n_airline - n_east)}
-    plans = []
+    plans, off_bank = [], []
     for eastbound in (True, False):
         legs = [(na, eu) if eastbound else (eu, na)
                 for (na, eu, _), c in zip(CITY_PAIRS, counts[eastbound]) for _ in range(c)]
@@ -220,6 +250,7 @@ def schedule(params: SyntheticDayParams, *, seed: int) -> list[FlightPlan]:
             carriers = AIRPORTS[o].carriers + AIRPORTS[d].carriers
             carrier = carriers[int(carrier_pick[k] * len(carriers))]
             plans.append(FlightPlan(carrier, o, d, eastbound, dep, int(levels[k]), round(float(mach[k]), 4)))
+            off_bank.append(bool(off[k]))
     # Business jets: a city pair drawn uniformly (their demand does not follow the airlines'),
     # a uniform departure time, a high level.
     pair = rng.integers(len(CITY_PAIRS), size=n_biz)
@@ -239,6 +270,18 @@ def schedule(params: SyntheticDayParams, *, seed: int) -> list[FlightPlan]:
     if params.route_offset_sd_km > 0:
         offs = params.route_offset_sd_km * rng.standard_normal(len(plans))
         plans = [replace(p, route_offset_km=round(float(o), 3)) for p, o in zip(plans, offs)]
+    if params.off_bank_levels == "semicircular":
+        # after every other draw, so that the rest of the day is the day with "any"
+        pick = rng.random(len(off_bank))
+        for k, off in enumerate(off_bank):
+            if off:
+                spec = params.east_levels if plans[k].eastbound else params.west_levels
+                allowed = [(fl, w) for fl, w in spec if (fl // 10) % 2 == (1 if plans[k].eastbound else 0)]
+                fl = np.array([f for f, _ in allowed])
+                cum = np.cumsum([w for _, w in allowed])
+                plans[k] = replace(plans[k], flight_level=int(fl[np.searchsorted(cum / cum[-1], pick[k], side="right")]))
+    elif params.off_bank_levels != "any":
+        raise ValueError(f"off_bank_levels={params.off_bank_levels!r} is not allowed; allowed values: any, semicircular")
     plans.sort(key=lambda p: (p.departure_min, p.origin, p.dest, p.flight_level, p.mach))
     numbers: dict[str, int] = {}
     named = []
@@ -254,7 +297,7 @@ def offset_route(xyz: np.ndarray, offset_km: float, *, taper_km: float) -> np.nd
     rising smoothly (sin²) from zero at each end to its full value ``taper_km`` along the route."""
     s = cumulative_km(xyz)
     ramp = np.clip(np.minimum(s, s[-1] - s) / max(taper_km, 1e-9), 0.0, 1.0)
-    shift = offset_km * np.sin(0.5 * np.pi * ramp) ** 2
+    shift = offset_km * libm.sin(0.5 * np.pi * ramp) ** 2
     tang = np.gradient(xyz, axis=0)
     normal = np.cross(xyz, tang)
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)

@@ -44,6 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from atmexp.data import libm
+
 
 @dataclass(frozen=True)
 class JetStream:
@@ -69,7 +71,7 @@ class JetStream:
     def axis_lat(self, lon_deg: np.ndarray | float) -> np.ndarray:
         """φ_a(λ): latitude of the jet axis at the given longitudes."""
         k = 2.0 * np.pi / self.meander_wavelength_deg
-        return self.axis_lat_deg + self.meander_amplitude_deg * np.sin(
+        return self.axis_lat_deg + self.meander_amplitude_deg * libm.sin(
             k * (np.asarray(lon_deg, dtype=float) - self.meander_phase_lon_deg)
         )
 
@@ -81,10 +83,10 @@ class JetStream:
         axis = self.axis_lat(lon)
         # Slope of the axis in degrees of latitude per degree of longitude, turned into an angle
         # over the ground: a degree of longitude is cos φ shorter than a degree of latitude.
-        slope = self.meander_amplitude_deg * k * np.cos(k * (lon - self.meander_phase_lon_deg))
-        alpha = np.arctan2(slope, np.cos(np.radians(lat)))
-        speed = self.background_ms + self.max_speed_ms * np.exp(-(np.abs((lat - axis) / self.half_width_deg) ** self.profile_exponent))
-        return speed * np.cos(alpha), speed * np.sin(alpha)
+        slope = self.meander_amplitude_deg * k * libm.cos(k * (lon - self.meander_phase_lon_deg))
+        alpha = libm.arctan2(slope, libm.cos(np.radians(lat)))
+        speed = self.background_ms + self.max_speed_ms * libm.exp(-libm.power(np.abs((lat - axis) / self.half_width_deg), self.profile_exponent))
+        return speed * libm.cos(alpha), speed * libm.sin(alpha)
 
 
 def ground_speed(
@@ -98,7 +100,7 @@ def ground_speed(
     NaN where the crosswind reaches the airspeed (the course cannot be held).
     """
     c = np.radians(np.asarray(course_deg, dtype=float))
-    ce, cn = np.sin(c), np.cos(c)  # course unit vector (east, north)
+    ce, cn = libm.sin(c), libm.cos(c)  # course unit vector (east, north)
     u = np.asarray(u_ms, dtype=float)
     v = np.asarray(v_ms, dtype=float)
     along = u * ce + v * cn

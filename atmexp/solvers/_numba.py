@@ -18,6 +18,11 @@ import threading
 import llvmlite.binding as _llvm
 
 _features = _llvm.get_host_cpu_features()
+# Intel's SVML (when icc_rt is installed) would vectorise libm calls with its own last bits, per
+# CPU; the synthetic day's generator needs the C library's (:mod:`atmexp.data.libm`), and the
+# sampling kernels call no vectorisable libm function, so nothing here gains from it.
+if "numba" not in sys.modules:
+    os.environ.setdefault("NUMBA_DISABLE_INTEL_SVML", "1")
 if "NUMBA_CPU_FEATURES" not in os.environ and "numba" not in sys.modules and _features.get("avx512f"):
     os.environ["NUMBA_CPU_FEATURES"] = _features.flatten() + ",-prefer-256-bit"
 
