@@ -9,7 +9,7 @@ value (issue 17):
 - the largest component at d_max = 60: its flights and its conflicts, each within ±25 % of the
   study's 257 and 4,068;
 - per d_max, the treewidth–size slope γ (as ``task=dataset_stats`` computes it), which must exceed
-  the baseline's γ at every d_max ≥ 9. The baseline (``bench/calibration_baseline.json``,
+  the baseline's γ at every d_max ≥ 9. The baseline (``data/calibration_baseline.json``,
   written by ``--write-baseline``) is the day shipped before issue 17, whose components were
   thinner than the study's.
 
@@ -29,6 +29,7 @@ import hashlib
 import json
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from atmexp.data.synthetic import DEFAULT_SEED, SyntheticDayParams, generate_day, route_graph, schedule  # noqa: E402
+from atmexp.instances import calibration  # noqa: E402
 from atmexp.instances.graph import components, conflict_graph  # noqa: E402
 from atmexp.instances.stats import component_treewidths, treewidth_slope  # noqa: E402
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts  # noqa: E402
@@ -48,10 +50,10 @@ OURS = {"raw_point_conflicts": "raw_conflicts", "clustered_conflicts": "clustere
         "connected_components_excluding_isolated": "components"}
 SHORT = {"raw_point_conflicts": "raw", "clustered_conflicts": "clustered", "flights_in_conflict_graph": "in graph",
          "isolated_flights": "isolated", "connected_components_excluding_isolated": "components"}
-TOLERANCE = 0.25
-GAMMA_FROM = 9  # γ must rise at every d_max from here on
+TOLERANCE = calibration.TOLERANCE
+GAMMA_FROM = calibration.GAMMA_FROM  # γ must rise at every d_max from here on
 TREEWIDTH_EXACT_LIMIT = 16  # as task=dataset_stats
-BASELINE = ROOT / "bench" / "calibration_baseline.json"
+BASELINE = ROOT / calibration.BASELINE
 REFERENCE = ROOT.parent / "shared" / "reference" / "paper-statistics.json"
 SHIPPED = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 
@@ -141,7 +143,7 @@ def gamma_lines(rows: list[tuple], baseline: dict | None) -> list[str]:
         head = "γ per d_max (no baseline file, so the rise is not checked):"
     else:
         head = (f"Treewidth–size slope γ (± standard error) per d_max, against the baseline day "
-                f"(sha256 `{baseline['day_sha256'][:12]}…`, `bench/calibration_baseline.json`); the target "
+                f"(sha256 `{baseline['day_sha256'][:12]}…`, `data/calibration_baseline.json`); the target "
                 f"is a rise at every d_max ≥ {GAMMA_FROM}:")
     out = [head, "", "| d_max | γ (this day) | γ (baseline) | risen |", "|---:|---:|---:|:---:|"]
     for d, g, se, b, risen in rows:
@@ -295,7 +297,10 @@ def main(argv: list[str] | None = None) -> int:
     worst = max(abs(r[s][2]) for r in rows for s in STATS)
     print(f"worst relative error {worst:.1%}; 45 cells within ±{TOLERANCE:.0%}: {ok}; largest component: "
           f"{largest_ok}; γ risen at every d_max >= {GAMMA_FROM}: {gamma_ok}")
-    ok = ok and largest_ok and gamma_ok
+    # the exit status from the targets task=dataset_stats checks (the flags above are for the tables)
+    checks = calibration.targets({x.max_delay: asdict(x) for x in summaries}, {d: g for d, (g, _) in gamma.items()},
+                                 study=ref, baseline=None if baseline is None else calibration.baseline_gamma(BASELINE))
+    ok = baseline is not None and all(t.met for t in checks)
     sha = None
     if args.write_data:
         from atmexp.data.trajdata import write_trajdata

@@ -4,7 +4,9 @@ Per d_max: raw, clustered, point and parallel conflicts; flights in the conflict
 flights; components; the largest component; the degree-fit slope α and the treewidth–size slope γ
 with standard errors. Artifacts: ``components.csv`` (one row per component and d_max, with its
 treewidth and whether it is exact), ``dataset_stats.csv`` (one row per d_max),
-``comparison_with_study.csv`` and the PNGs of Figs. 1–7.
+``comparison_with_study.csv``, ``calibration_targets.csv`` (every target of
+:mod:`atmexp.instances.calibration` with its band and whether it is met; also logged, and counted in
+the metrics ``calibration_targets_met`` of ``calibration_targets``) and the PNGs of Figs. 1–7.
 """
 
 from __future__ import annotations
@@ -16,13 +18,14 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Optional
 
 
 from atmexp.data.datasets import require_file
 from atmexp.data.trajectories import Trajectories
 from atmexp.errors import UserError
+from atmexp.instances import calibration
 from atmexp.instances.graph import components, conflict_graph
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts
 from atmexp.tasks import TASKS
@@ -94,6 +97,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     tw_cache: dict[tuple, Treewidth] = {}
     degrees_at_largest = np.empty(0, dtype=int)
     map_pair, map_points = None, {}
+    counts: dict[int, dict] = {}
 
     for raw, conf in conflicts_by_max_delay(traj, max_delays=max_delays, rule=cfg.dataset.cluster_rule, workers=task.workers):
         d = conf.max_delay
@@ -117,6 +121,7 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         sizes_a, widths_a, exact_a = np.array(sizes), np.array(widths), np.array(exact, dtype=bool)
         gamma = treewidth_slope(sizes_a, widths_a)
         sizes_by_dmax[d], tw_points[d], gamma_fits[d], alpha_fits[d] = sizes_a, (sizes_a, widths_a, exact_a), gamma, alpha
+        counts[d] = asdict(summary)
         row = {**summary.metrics(),
                f"alpha_dmax{d}": alpha.slope, f"alpha_stderr_dmax{d}": alpha.stderr,
                f"gamma_dmax{d}": gamma.slope, f"gamma_stderr_dmax{d}": gamma.stderr,
@@ -136,6 +141,16 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     rec.log_text(_csv(component_rows), "components.csv")
     study = study_statistics()
     rec.log_text(_csv(_comparison(per_dmax, study)), "comparison_with_study.csv")
+    checks = calibration.targets(counts, {d: f.slope for d, f in gamma_fits.items()}, study=study,
+                                 baseline=calibration.baseline_gamma())
+    if checks:
+        rec.log_text(_csv([t.row() for t in checks]), "calibration_targets.csv")
+        met = sum(t.met for t in checks)
+        rec.log_metrics({"calibration_targets_met": met, "calibration_targets": len(checks)})
+        for t in checks:
+            band = f"> {t.low:.4g}" if t.strict else f"in [{t.low:.4g}, {t.high:.4g}]"
+            log.info("target %s at d_max=%d: %.4g %s: %s", t.name, t.d_max, t.value, band, "met" if t.met else "NOT MET")
+        log.info("calibration targets met: %d of %d (docs/calibration.md)", met, len(checks))
 
     with tempfile.TemporaryDirectory(prefix="atmexp-figures-") as tmp:
         figures = _figures(Path(tmp), traj, per_dmax, study, map_pair, map_points, sizes_by_dmax,
