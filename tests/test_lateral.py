@@ -77,7 +77,8 @@ def _tilted(n: int = 300):
 def day():
     traj, _ = read_trajdata(DAY)
     c = cluster_conflicts(detect_raw_conflicts(traj, max_delay=18))
-    comp = next(k for k in components(c, num_flights=traj.num_flights) if k.num_flights == 6)
+    # a component of about six flights (the shipped day's own, whichever it is)
+    comp = min(components(c, num_flights=traj.num_flights), key=lambda k: (abs(k.num_flights - 6), k.index))
     return traj, comp
 
 

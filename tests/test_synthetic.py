@@ -242,7 +242,8 @@ def test_route_offset_is_lateral_and_tapers_to_the_airports(default_graph):
     assert length(moved) == pytest.approx(length(xyz), rel=0.002)
     plans = schedule(SyntheticDayParams(), seed=DEFAULT_SEED)
     offs = np.array([p.route_offset_km for p in plans])
-    assert 10.0 < offs.std() < 20.0 and np.all(np.abs(offs) < 100.0)
+    sd = SyntheticDayParams().route_offset_sd_km
+    assert 0.8 * sd < offs.std() < 1.2 * sd and np.all(np.abs(offs) < 6 * sd)
     no_offsets = schedule(SyntheticDayParams(route_offset_sd_km=0.0), seed=DEFAULT_SEED)
     assert all(p.route_offset_km == 0.0 for p in no_offsets)
 

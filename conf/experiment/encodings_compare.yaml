@@ -42,6 +42,6 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,35)
+      instance.rank: range(0,28)
       discretization.delay_step: 3,6,9
       encoding: one_hot,domain_wall,binary

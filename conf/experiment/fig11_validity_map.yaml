@@ -26,5 +26,5 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,21)
+      instance.rank: range(0,15)
       task.delay_steps: "[3],[6],[9]"

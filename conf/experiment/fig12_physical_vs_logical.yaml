@@ -24,5 +24,5 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,36)
+      instance.rank: range(0,30)
       discretization.delay_step: 3,6,9

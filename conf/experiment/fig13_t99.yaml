@@ -27,6 +27,6 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,31)
+      instance.rank: range(0,25)
       discretization.delay_step: 3,6,9
       embedding.target: chimera_c12,chimera_c16

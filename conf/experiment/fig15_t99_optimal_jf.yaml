@@ -25,7 +25,7 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,29)
+      instance.rank: range(0,22)
       discretization.delay_step: 3,6,9
       embedding.chain_strength_mode: relative,absolute
       embedding.chain_strength: 0.25,0.5,1.0

@@ -26,6 +26,6 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,31)
+      instance.rank: range(0,25)
       discretization.delay_step: 3,6,9
       embedding.chain_strength: 0.25,0.5,0.75,1.0

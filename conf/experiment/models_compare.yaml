@@ -42,5 +42,5 @@ hydra:
     n_jobs: 2
   sweeper:
     params:
-      instance.rank: range(0,31)
+      instance.rank: range(0,25)
       model: departure_delay,interstitial_delay,flexible_avoidance,exclusive_avoidance,global_lateral
