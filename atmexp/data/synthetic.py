@@ -62,7 +62,8 @@ organised tracks themselves (one route for many city pairs) and Mach-number spac
 were not needed and are not modelled.
 
 Everything random comes from one ``numpy.random.Generator`` seeded by ``seed``: same parameters
-and seed give bit-identical arrays.
+and seed give bit-identical arrays, on any x86-64 CPU (the transcendentals are the C library's,
+:mod:`atmexp.data.libm`, and the route relaxation uses no BLAS, :func:`atmexp.data.routing.relax_route`).
 
 >>> traj = generate_day(SyntheticDayParams(num_flights=6), seed=1)
 >>> traj.num_flights
@@ -318,8 +319,8 @@ def generate_day(params: SyntheticDayParams, *, seed: int = DEFAULT_SEED,
     ``graph`` may pass a prebuilt :func:`route_graph` of the same params (calibration loops reuse
     it); it must match ``params.grid``, ``params.jet`` and ``params.route_tas_ms``.
     Deterministic: same params and seed give bit-identical arrays. Time: dominated by relaxing
-    each city-pair route once (about 30 ms each); the 984-flight day (394 legs) takes roughly
-    15-30 s of one core, a 30-flight day a second or two.
+    each city-pair route once (about 15 ms each); the 984-flight day (394 legs) takes 5-8 s of
+    one core, a 30-flight day about a second.
     """
     plans = schedule(params, seed=seed)
     graph = graph if graph is not None else route_graph(params)
