@@ -32,8 +32,8 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 - 2^x for x ∈ [−25, 0] is 2^k · 2^f with k = round(x), 2^f from Cephes' ``exp2f`` polynomial on
   [−½, ½] (relative error below 2·10^-7, float32's resolution), and the threshold P·2^24 is 2^f
   with k + 24 added to its exponent bits: exact (the same float as p·2^(k+24)), and 8 of the
-  flip loop's 66 instructions per vector fewer than the shift 1 << (k + 24), which numba types as
-  int64 and so computes in 64-bit lanes, and its conversion;
+  flip loop's 66 instructions per vector fewer than forming 2^(k+24) as float(1 << (k + 25)) / 2,
+  whose shift numba types as int64 and so computes in 64-bit lanes;
 - the move is taken when u + 1 ≤ P·2^24, i.e. with probability ⌊P·2^24⌋/2^24, as in the numpy
   kernel (moves less likely than 2^-24 are never taken);
 - a qubit's couplers are padded to 6 + a multiple of 4 (zero couplings to an all-zero state row),
