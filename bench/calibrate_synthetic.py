@@ -40,6 +40,7 @@ from atmexp.data.synthetic import DEFAULT_SEED, SyntheticDayParams, generate_day
 from atmexp.instances.graph import components, conflict_graph  # noqa: E402
 from atmexp.instances.stats import component_treewidths, treewidth_slope  # noqa: E402
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts  # noqa: E402
+from atmexp.tasks.common import study_statistics  # noqa: E402
 
 STATS = ("raw_point_conflicts", "clustered_conflicts", "flights_in_conflict_graph", "isolated_flights",
          "connected_components_excluding_isolated")
@@ -57,18 +58,8 @@ SHIPPED = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 
 
 def load_reference(path: Path) -> dict:
-    if path.exists():
-        return json.loads(path.read_text())
-    # The published numbers (paper-statistics.json), for a checkout without shared/.
-    return {
-        "d_max": [6, 9, 12, 15, 18, 24, 36, 48, 60],
-        "raw_point_conflicts": [724927, 988361, 1243791, 1487592, 1728811, 2214728, 3184866, 4067341, 4935183],
-        "clustered_conflicts": [2018, 2441, 2836, 3257, 3663, 4516, 6133, 7657, 9306],
-        "flights_in_conflict_graph": [809, 838, 859, 876, 889, 910, 928, 933, 939],
-        "isolated_flights": [175, 146, 125, 108, 95, 74, 56, 51, 45],
-        "connected_components_excluding_isolated": [77, 69, 59, 52, 51, 52, 48, 39, 33],
-        "largest_component_d_max_60": {"flights": 257, "conflicts": 4068},
-    }
+    """The study's statistics from ``path``, else the project's copy (``data/paper_statistics.json``)."""
+    return json.loads(path.read_text()) if path.exists() else study_statistics()
 
 
 def compare(summaries, ref: dict) -> tuple[list[dict], bool]:

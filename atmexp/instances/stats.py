@@ -188,4 +188,3 @@ def component_treewidths(graph: nx.Graph, comps, *, exact_limit: int = EXACT_LIM
             cache[key] = treewidth(sub, exact_limit=exact_limit)
         out.append(cache[key])
     return out
-
