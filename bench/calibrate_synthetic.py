@@ -44,11 +44,8 @@ from atmexp.instances.stats import component_treewidths, treewidth_slope  # noqa
 from atmexp.instances.summary import conflicts_by_max_delay, summarize_conflicts  # noqa: E402
 from atmexp.tasks.common import study_statistics  # noqa: E402
 
-STATS = ("raw_point_conflicts", "clustered_conflicts", "flights_in_conflict_graph", "isolated_flights",
-         "connected_components_excluding_isolated")
-OURS = {"raw_point_conflicts": "raw_conflicts", "clustered_conflicts": "clustered_conflicts",
-        "flights_in_conflict_graph": "flights_in_graph", "isolated_flights": "isolated_flights",
-        "connected_components_excluding_isolated": "components"}
+STATS = tuple(calibration.CELLS)
+OURS = calibration.CELLS
 SHORT = {"raw_point_conflicts": "raw", "clustered_conflicts": "clustered", "flights_in_conflict_graph": "in graph",
          "isolated_flights": "isolated", "connected_components_excluding_isolated": "components"}
 TOLERANCE = calibration.TOLERANCE

@@ -187,13 +187,7 @@ def _figures(out, traj, per_dmax, study, map_pair, map_points, sizes_by_dmax, de
 
 
 def _comparison(per_dmax: list[dict], study: dict) -> list[dict]:
-    keys = {
-        "raw_conflicts": "raw_point_conflicts",
-        "clustered_conflicts": "clustered_conflicts",
-        "flights_in_graph": "flights_in_conflict_graph",
-        "isolated_flights": "isolated_flights",
-        "components": "connected_components_excluding_isolated",
-    }
+    keys = {ours: theirs for theirs, ours in calibration.CELLS.items()}
     rows = []
     for r in per_dmax:
         if r["d_max"] not in study["d_max"]:
