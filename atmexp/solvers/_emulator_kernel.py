@@ -108,7 +108,10 @@ def _next24(s0, s1, s2, s3, r):
 def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
     """Seed the generators of reads first_read … first_read + R − 1, draw their initial spins into
     ``S[:n]`` (row n zeros) and their fields h + δh into ``H`` (n × R); with
-    ``fixed_h`` (one realisation for the whole call) ``H`` is left as given."""
+    ``fixed_h`` (one realisation for the whole call) ``H`` is left as given. Each read draws its
+    spins, then its fields, in qubit order; the loops run over the reads innermost, along the rows
+    of ``S`` and ``H``, which leaves every read's stream as it was and lets the generator step
+    vectorise."""
     n = h.shape[0]
     R = S.shape[1]
     for r in range(R):
@@ -117,11 +120,13 @@ def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
         x, b = _splitmix64(x)
         s0[r], s1[r] = np.uint32(a & np.uint64(0xFFFFFFFF)), np.uint32(a >> np.uint64(32))
         s2[r], s3[r] = np.uint32(b & np.uint64(0xFFFFFFFF)), np.uint32(b >> np.uint64(32)) | np.uint32(1)
-        for i in range(n):
+    for i in range(n):
+        for r in range(R):
             S[i, r] = np.float32(1.0) if _next24(s0, s1, s2, s3, r) & 1 else np.float32(-1.0)
-        S[n, r] = 0.0
-        if not fixed_h:
-            for i in range(0, n, 2):
+    S[n, :] = 0.0
+    if not fixed_h:
+        for i in range(0, n, 2):
+            for r in range(R):
                 u1 = (np.float64(_next24(s0, s1, s2, s3, r)) + 1.0) * 2.0 ** -24
                 u2 = np.float64(_next24(s0, s1, s2, s3, r)) * 2.0 ** -24
                 rad = sigma_h * np.sqrt(-2.0 * np.log(u1))
