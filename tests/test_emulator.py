@@ -318,3 +318,17 @@ def test_histogram_is_numpys_unique_of_rows(low):
         assert np.array_equal(got, want) and np.array_equal(counts, want_counts)
     got, counts = _histogram(np.zeros((5, 0), np.int8))
     assert got.shape == (1, 0) and counts.tolist() == [5]
+
+
+def test_fma32_rounds_once():
+    """(1 + 2^-12)² − 1 = 2^-11 + 2^-24 exactly, which float32 holds; rounding the product first
+    (to 1 + 2^-11, a tie to even) loses the 2^-24."""
+    from atmexp.solvers._numba import fma32, numba
+
+    @numba.njit
+    def fused(a, b, c):
+        return fma32(a, b, c)
+
+    a, one = np.float32(1 + 2.0 ** -12), np.float32(1.0)
+    assert fused(a, a, -one) == np.float32(2.0 ** -11 + 2.0 ** -24)
+    assert a * a - one == np.float32(2.0 ** -11)

@@ -30,7 +30,9 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 
 - u ∈ {0, …, 2^24 − 1} is the top 24 bits of the read's generator;
 - 2^x for x ∈ [−25, 0] is 2^k · 2^f with k = round(x), 2^f from Cephes' ``exp2f`` polynomial on
-  [−½, ½] (relative error below 2·10^-7, float32's resolution), and the threshold P·2^24 is 2^f
+  [−½, ½] (relative error below 2·10^-7, float32's resolution) in Horner's form with fused
+  multiply-adds (:func:`atmexp.solvers._numba.fma32`: six dependent steps where there were twelve,
+  on the loop's longest chain), and the threshold P·2^24 is 2^f
   with k + 24 added to its exponent bits: exact (the same float as p·2^(k+24)), and 8 of the
   flip loop's 66 instructions per vector fewer than forming 2^(k+24) as float(1 << (k + 25)) / 2,
   whose shift numba types as int64 and so computes in 64-bit lanes;
@@ -47,13 +49,14 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
   move of one vector), and the two hot kernels are compiled with two vectors per loop iteration
   (:func:`atmexp.solvers._numba.interleaved`).
 
-No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
-vector width either.
+No ``fastmath``: the arithmetic is IEEE float32 lane by lane (the fused multiply-add is IEEE's
+fusedMultiplyAdd, one rounding, on every CPU), so results do not depend on the CPU or the vector
+width.
 """
 
 from __future__ import annotations
 
-from atmexp.solvers._numba import interleaved, numba
+from atmexp.solvers._numba import fma32, interleaved, numba
 import numpy as np
 
 LOG2E = 1.4426950408889634
@@ -147,12 +150,12 @@ def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
         x = max(x, np.float32(-25.0))
         k = np.int32(np.floor(x + np.float32(0.5)))
         f = x - np.float32(k)
-        p = np.float32(1.535336188319500e-4) * f + np.float32(1.339887440266574e-3)
-        p = p * f + np.float32(9.618437357674640e-3)
-        p = p * f + np.float32(5.550332471162809e-2)
-        p = p * f + np.float32(2.402264791363012e-1)
-        p = p * f + np.float32(6.931472028550421e-1)
-        p = p * f + np.float32(1.0)
+        p = fma32(np.float32(1.535336188319500e-4), f, np.float32(1.339887440266574e-3))
+        p = fma32(p, f, np.float32(9.618437357674640e-3))
+        p = fma32(p, f, np.float32(5.550332471162809e-2))
+        p = fma32(p, f, np.float32(2.402264791363012e-1))
+        p = fma32(p, f, np.float32(6.931472028550421e-1))
+        p = fma32(p, f, np.float32(1.0))
         # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
         thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
@@ -179,12 +182,12 @@ def _cluster_sign(g, c, s0, s1, s2, s3):
         x = max(x, np.float32(-25.0))
         k = np.int32(np.floor(x + np.float32(0.5)))
         f = x - np.float32(k)
-        p = np.float32(1.535336188319500e-4) * f + np.float32(1.339887440266574e-3)
-        p = p * f + np.float32(9.618437357674640e-3)
-        p = p * f + np.float32(5.550332471162809e-2)
-        p = p * f + np.float32(2.402264791363012e-1)
-        p = p * f + np.float32(6.931472028550421e-1)
-        p = p * f + np.float32(1.0)
+        p = fma32(np.float32(1.535336188319500e-4), f, np.float32(1.339887440266574e-3))
+        p = fma32(p, f, np.float32(9.618437357674640e-3))
+        p = fma32(p, f, np.float32(5.550332471162809e-2))
+        p = fma32(p, f, np.float32(2.402264791363012e-1))
+        p = fma32(p, f, np.float32(6.931472028550421e-1))
+        p = fma32(p, f, np.float32(1.0))
         # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
         thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]

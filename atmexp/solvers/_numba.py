@@ -16,6 +16,7 @@ import sys
 import threading
 
 import llvmlite.binding as _llvm
+import llvmlite.ir
 
 _features = _llvm.get_host_cpu_features()
 # Intel's SVML (when icc_rt is installed) would vectorise libm calls with its own last bits, per
@@ -32,6 +33,7 @@ if "NUMBA_CPU_FEATURES" not in os.environ and "numba" not in sys.modules and _fe
 SIMD_LANES = 16 if "-prefer-256-bit" in os.environ.get("NUMBA_CPU_FEATURES", "") else 8
 
 import numba  # noqa: E402
+import numba.extending  # noqa: E402
 
 _COMPILE_LOCK = threading.Lock()
 
@@ -66,4 +68,23 @@ def interleaved(dispatcher, count: int = 2):
     return call
 
 
-__all__ = ["SIMD_LANES", "interleaved", "numba"]
+@numba.extending.intrinsic
+def fma32(typingctx, a, b, c):
+    """a·b + c in float32 with one rounding (LLVM's ``llvm.fma``, in jitted code only): IEEE's
+    fusedMultiplyAdd, so the same bits on every CPU, and it vectorises. It is one instruction where
+    the CPU has FMA (x86-64 since 2013, every arm64), else a call to the C library's correctly
+    rounded ``fmaf``, the same result much more slowly. (``fastmath={"contract"}`` would fuse
+    whatever LLVM chooses, and only on CPUs with FMA.)"""
+    f32 = numba.types.float32
+    if not all(t == f32 for t in (a, b, c)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        f = llvmlite.ir.FloatType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [f], llvmlite.ir.FunctionType(f, [f, f, f]))
+        return builder.call(fn, args)
+
+    return f32(f32, f32, f32), codegen
+
+
+__all__ = ["SIMD_LANES", "fma32", "interleaved", "numba"]
