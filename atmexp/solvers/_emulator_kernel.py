@@ -49,9 +49,10 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
   move of one vector), and the two hot kernels are compiled with two vectors per loop iteration
   (:func:`atmexp.solvers._numba.interleaved`).
 
-No ``fastmath``: the arithmetic is IEEE float32 lane by lane (the fused multiply-add is IEEE's
-fusedMultiplyAdd, one rounding, on every CPU), so results do not depend on the CPU or the vector
-width.
+No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
+vector width, and the fused multiply-adds (IEEE's fusedMultiplyAdd, one rounding) not on whether
+the CPU has an FMA instruction. (The initial fields' Box–Muller calls the C library's log, cos and
+sin, as before.)
 """
 
 from __future__ import annotations
