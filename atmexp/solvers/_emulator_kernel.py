@@ -140,6 +140,21 @@ def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _threshold(x):
+    """P·2^24 for P = 2^x, x ∈ [−25, 0] (module docstring): 2^f by the polynomial, then k + 24
+    added to its exponent bits, exact since 2^f ∈ [0.7, 1.42]."""
+    k = np.int32(np.floor(x + np.float32(0.5)))
+    f = x - np.float32(k)
+    p = fma32(np.float32(1.535336188319500e-4), f, np.float32(1.339887440266574e-3))
+    p = fma32(p, f, np.float32(9.618437357674640e-3))
+    p = fma32(p, f, np.float32(5.550332471162809e-2))
+    p = fma32(p, f, np.float32(2.402264791363012e-1))
+    p = fma32(p, f, np.float32(6.931472028550421e-1))
+    p = fma32(p, f, np.float32(1.0))
+    return np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
     """Per read r: flip S[i, r] with P = 2^min(0, c·g[r]·S[i, r]), g the qubit's field. Rows are
     indexed rather than sliced: a view per move costs its reference counting in the hot loop."""
@@ -149,16 +164,7 @@ def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
         x *= si
         x = min(x, np.float32(0.0))
         x = max(x, np.float32(-25.0))
-        k = np.int32(np.floor(x + np.float32(0.5)))
-        f = x - np.float32(k)
-        p = fma32(np.float32(1.535336188319500e-4), f, np.float32(1.339887440266574e-3))
-        p = fma32(p, f, np.float32(9.618437357674640e-3))
-        p = fma32(p, f, np.float32(5.550332471162809e-2))
-        p = fma32(p, f, np.float32(2.402264791363012e-1))
-        p = fma32(p, f, np.float32(6.931472028550421e-1))
-        p = fma32(p, f, np.float32(1.0))
-        # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
-        thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
+        thr = _threshold(x)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
         out = np.uint32(a0 + a3)
         t = np.uint32(a1 << np.uint32(9))
@@ -181,16 +187,7 @@ def _cluster_sign(g, c, s0, s1, s2, s3):
         x = c * g[r]
         x = min(x, np.float32(0.0))
         x = max(x, np.float32(-25.0))
-        k = np.int32(np.floor(x + np.float32(0.5)))
-        f = x - np.float32(k)
-        p = fma32(np.float32(1.535336188319500e-4), f, np.float32(1.339887440266574e-3))
-        p = fma32(p, f, np.float32(9.618437357674640e-3))
-        p = fma32(p, f, np.float32(5.550332471162809e-2))
-        p = fma32(p, f, np.float32(2.402264791363012e-1))
-        p = fma32(p, f, np.float32(6.931472028550421e-1))
-        p = fma32(p, f, np.float32(1.0))
-        # P·2^24 = 2^f·2^(k+24): k + 24 added to the exponent bits of 2^f ∈ [0.7, 1.42], exact
-        thr = np.int32(np.float32(p).view(np.int32) + np.int32((k + np.int32(24)) << np.int32(23))).view(np.float32)
+        thr = _threshold(x)
         a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
         out = np.uint32(a0 + a3)
         t = np.uint32(a1 << np.uint32(9))
