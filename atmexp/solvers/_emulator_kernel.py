@@ -39,7 +39,14 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 - the move is taken when u + 1 ≤ P·2^24, i.e. with probability ⌊P·2^24⌋/2^24, as in the numpy
   kernel (moves less likely than 2^-24 are never taken);
 - a qubit's couplers are padded to 6 + a multiple of 4 (zero couplings to an all-zero state row),
-  so that a Chimera qubit's field is one pass over the reads;
+  so that a Chimera qubit's field is one pass over the reads; that pass adds the qubit's real
+  couplers only (a branch on its degree, once per move, not per read): an embedded qubit has some
+  4 of Chimera's 6, and adding zeros leaves the same float;
+- a cluster member's new spin times its outer field is added to the cluster's gain in the
+  member's own flip loop, not in a pass over the members afterwards, so the outer fields are one
+  row, not one per member;
+- the acceptance step of a lane is one inlined helper of scalars (:func:`_take`), for the qubit,
+  the member and the cluster moves alike;
 - the reads of a batch share one programming's couplings (scalars in the inner loops), except
   with ``noise_refresh="read"`` (:func:`anneal_per_read`);
 - one call anneals several programmings' batches side by side (lanes ``seg[p]:seg[p+1]`` with
@@ -155,28 +162,45 @@ def _threshold(x):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _take(x, a0, a1, a2, a3):
+    """Whether a lane with generator state (a0, a1, a2, a3) takes a move of P = 2^min(0, x):
+    u + 1 ≤ P·2^24, u the top 24 bits of its next xoshiro128+ output; and the advanced state.
+    Scalars in and out: an inlined helper given the state arrays would count their references
+    inside the loop, which stops it vectorising."""
+    x = min(x, np.float32(0.0))
+    x = max(x, np.float32(-25.0))
+    thr = _threshold(x)
+    out = np.uint32(a0 + a3)
+    t = np.uint32(a1 << np.uint32(9))
+    a2 ^= a0
+    a3 ^= a1
+    a1 ^= a2
+    a0 ^= a3
+    a2 ^= t
+    a3 = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
+    return np.float32(np.int32(out >> np.uint32(8))) + np.float32(1.0) <= thr, a0, a1, a2, a3
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _flip_qubit(S, i, g, c, s0, s1, s2, s3):
     """Per read r: flip S[i, r] with P = 2^min(0, c·g[r]·S[i, r]), g the qubit's field. Rows are
     indexed rather than sliced: a view per move costs its reference counting in the hot loop."""
     for r in range(g.shape[0]):
-        x = c * g[r]
         si = S[i, r]
-        x *= si
-        x = min(x, np.float32(0.0))
-        x = max(x, np.float32(-25.0))
-        thr = _threshold(x)
-        a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
-        out = np.uint32(a0 + a3)
-        t = np.uint32(a1 << np.uint32(9))
-        a2 ^= a0
-        a3 ^= a1
-        a1 ^= a2
-        a0 ^= a3
-        a2 ^= t
-        s0[r], s1[r], s2[r] = a0, a1, a2
-        s3[r] = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
-        take = np.float32(np.int32(out >> np.uint32(8))) + np.float32(1.0) <= thr
+        take, s0[r], s1[r], s2[r], s3[r] = _take(c * g[r] * si, s0[r], s1[r], s2[r], s3[r])
         S[i, r] = -si if take else si
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _flip_member(S, i, g, c, s0, s1, s2, s3, outer, gain):
+    """:func:`_flip_qubit` for a cluster's member, adding s_i·outer[r] (its new spin times its field
+    from outside the cluster) to the cluster's gain in the same pass."""
+    for r in range(g.shape[0]):
+        si = S[i, r]
+        take, s0[r], s1[r], s2[r], s3[r] = _take(c * g[r] * si, s0[r], s1[r], s2[r], s3[r])
+        si = -si if take else si
+        S[i, r] = si
+        gain[r] += si * outer[r]
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -184,36 +208,42 @@ def _cluster_sign(g, c, s0, s1, s2, s3):
     """Per read r: the cluster move with gain g[r] is taken with P = 2^min(0, c·g[r]); g[r] becomes
     the sign to multiply the cluster's spins by (−1 taken, +1 not)."""
     for r in range(g.shape[0]):
-        x = c * g[r]
-        x = min(x, np.float32(0.0))
-        x = max(x, np.float32(-25.0))
-        thr = _threshold(x)
-        a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
-        out = np.uint32(a0 + a3)
-        t = np.uint32(a1 << np.uint32(9))
-        a2 ^= a0
-        a3 ^= a1
-        a1 ^= a2
-        a0 ^= a3
-        a2 ^= t
-        s0[r], s1[r], s2[r] = a0, a1, a2
-        s3[r] = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
-        take = np.float32(np.int32(out >> np.uint32(8))) + np.float32(1.0) <= thr
+        take, s0[r], s1[r], s2[r], s3[r] = _take(c * g[r], s0[r], s1[r], s2[r], s3[r])
         g[r] = np.float32(-1.0) if take else np.float32(1.0)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field):
-    """field = h̃_i + Σ_j J̃_ij s_j for every read (couplers in passes of 6, then 4); the reads
-    ``seg[p]:seg[p+1]`` take programming p's couplings ``J[p]``."""
+def _qubit_field(S, H, J, seg, i, ptr, nbr, eid, deg, field):
+    """field = h̃_i + Σ_j J̃_ij s_j for every read (couplers in a first pass of up to 6, then passes
+    of 4); the reads ``seg[p]:seg[p+1]`` take programming p's couplings ``J[p]``. The first pass
+    adds the qubit's deg[i] couplers only, not the zero padding: that is the same float, and an
+    embedded qubit averages some 4 couplers of its 6."""
     k = ptr[i]
+    d = deg[i]
     j0, j1, j2, j3, j4, j5 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3], nbr[k + 4], nbr[k + 5]
     e0, e1, e2, e3, e4, e5 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3], eid[k + 4], eid[k + 5]
     for p in range(seg.shape[0] - 1):
         w0, w1, w2, w3, w4, w5 = J[p, e0], J[p, e1], J[p, e2], J[p, e3], J[p, e4], J[p, e5]
-        for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
-            field[r] = (H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
-                        + w4 * S[j4, r] + w5 * S[j5, r])
+        lo, hi = np.uint64(seg[p]), np.uint64(seg[p + 1])
+        if d >= 6:
+            for r in range(lo, hi):
+                field[r] = (H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
+                            + w4 * S[j4, r] + w5 * S[j5, r])
+        elif d == 5:
+            for r in range(lo, hi):
+                field[r] = H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r] + w4 * S[j4, r]
+        elif d == 4:
+            for r in range(lo, hi):
+                field[r] = H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
+        elif d == 3:
+            for r in range(lo, hi):
+                field[r] = H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r]
+        elif d == 2:
+            for r in range(lo, hi):
+                field[r] = H[i, r] + w0 * S[j0, r] + w1 * S[j1, r]
+        else:
+            for r in range(lo, hi):
+                field[r] = H[i, r] + w0 * S[j0, r]
     for k in range(ptr[i] + 6, ptr[i + 1], 4):
         j0, j1, j2, j3 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3]
         e0, e1, e2, e3 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3]
@@ -224,12 +254,12 @@ def _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _outer_field(S, J, seg, field, iptr, inbr, ieid, m, out, o):
-    """out[o] = field − Σ_{j in the cluster} J̃_ij s_j: member m's field from outside its cluster."""
+def _outer_field(S, J, seg, field, iptr, inbr, ieid, m, outer):
+    """outer = field − Σ_{j in the cluster} J̃_ij s_j: member m's field from outside its cluster."""
     k = iptr[m]
     if k == iptr[m + 1]:
         for r in range(field.shape[0]):
-            out[o, r] = field[r]
+            outer[r] = field[r]
         return
     # the first pair of couplers with the copy, (field − (a + b)) as in a copy then a subtraction
     j0, j1 = inbr[k], inbr[k + 1]
@@ -237,18 +267,18 @@ def _outer_field(S, J, seg, field, iptr, inbr, ieid, m, out, o):
     for p in range(seg.shape[0] - 1):
         w0, w1 = J[p, e0], J[p, e1]
         for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
-            out[o, r] = field[r] - (w0 * S[j0, r] + w1 * S[j1, r])
+            outer[r] = field[r] - (w0 * S[j0, r] + w1 * S[j1, r])
     for k in range(iptr[m] + 2, iptr[m + 1], 2):
         j0, j1 = inbr[k], inbr[k + 1]
         e0, e1 = ieid[k], ieid[k + 1]
         for p in range(seg.shape[0] - 1):
             w0, w1 = J[p, e0], J[p, e1]
             for r in range(np.uint64(seg[p]), np.uint64(seg[p + 1])):
-                out[o, r] -= w0 * S[j0, r] + w1 * S[j1, r]
+                outer[r] -= w0 * S[j0, r] + w1 * S[j1, r]
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_shared(S, H, J, seg, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
+def anneal_shared(S, H, J, seg, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
                   scratch):
     """Anneal the ±1 float32 state ``S`` in place through ``betas``, for reads in groups that each
     share one programming.
@@ -258,32 +288,29 @@ def anneal_shared(S, H, J, seg, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, 
     reads ``seg[p]:seg[p+1]``. Several programmings in one call give every move P independent
     runs over the reads, which the out-of-order core overlaps: the latency of a move, which one
     programming's 100 reads do not hide, is paid once for all P. Qubit i's couplers are
-    ``nbr``/``eid`` over ``ptr[i]:ptr[i+1]`` (padded to 6 + a multiple of 4 with zero terms).
+    ``nbr``/``eid`` over ``ptr[i]:ptr[i+1]`` (padded to 6 + a multiple of 4 with zero terms), deg[i]
+    of them real.
     Cluster q's qubits are ``members[cptr[q]:cptr[q+1]]``; member m's couplers inside its cluster
     are ``inbr``/``ieid`` over ``iptr[m]:iptr[m+1]`` (padded to a multiple of 2). ``free``: the
     qubits in no cluster. ``s0..s3``: the reads' generators (advanced). ``scratch``
-    ((2 + largest cluster) × R): the field, the cluster gain and the members' outer fields, passed
+    (3 × R): the field, the cluster gain and a member's outer field, passed
     in rather than allocated here so that the caller can give each thread cache lines of its own.
     """
     R = S.shape[1]
-    field, gain, outer = scratch[0], scratch[1], scratch[2:]
+    field, gain, outer = scratch[0], scratch[1], scratch[2]
     for t in range(betas.shape[0]):
         c = np.float32(2.0 * betas[t] * LOG2E)
         for q in range(cptr.shape[0] - 1):
             # the cluster's qubits one by one, then the cluster as a whole: the spins outside it
-            # do not move in between, so each member's outer field is still exact for the
-            # cluster move
-            for m in range(cptr[q], cptr[q + 1]):
-                i = members[m]
-                _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field)
-                _outer_field(S, J, seg, field, iptr, inbr, ieid, m, outer, m - cptr[q])
-                _flip_qubit(S, i, field, c, s0, s1, s2, s3)
+            # do not move in between, so the gain Σ s_i·outer_i, summed as each member moves, is
+            # exact for the cluster move
             for r in range(R):
                 gain[r] = 0.0
             for m in range(cptr[q], cptr[q + 1]):
-                i, o = members[m], m - cptr[q]
-                for r in range(R):
-                    gain[r] += S[i, r] * outer[o, r]
+                i = members[m]
+                _qubit_field(S, H, J, seg, i, ptr, nbr, eid, deg, field)
+                _outer_field(S, J, seg, field, iptr, inbr, ieid, m, outer)
+                _flip_member(S, i, field, c, s0, s1, s2, s3, outer, gain)
             _cluster_sign(gain, c, s0, s1, s2, s3)
             for m in range(cptr[q], cptr[q + 1]):
                 i = members[m]
@@ -291,13 +318,13 @@ def anneal_shared(S, H, J, seg, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, 
                     S[i, r] *= gain[r]
         for f in range(free.shape[0]):
             i = free[f]
-            _qubit_field(S, H, J, seg, i, ptr, nbr, eid, field)
+            _qubit_field(S, H, J, seg, i, ptr, nbr, eid, deg, field)
             _flip_qubit(S, i, field, c, s0, s1, s2, s3)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
-    """:func:`_qubit_field` with couplings per read ``JR``."""
+    """:func:`_qubit_field` with couplings per read ``JR`` (the first pass of 6 with its padding)."""
     R = field.shape[0]
     k = ptr[i]
     j0, j1, j2, j3, j4, j5 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3], nbr[k + 4], nbr[k + 5]
@@ -313,41 +340,37 @@ def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, out, o):
+def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer):
     """:func:`_outer_field` with couplings per read ``JR``."""
     R = field.shape[0]
     for r in range(R):
-        out[o, r] = field[r]
+        outer[r] = field[r]
     for k in range(iptr[m], iptr[m + 1], 2):
         j0, j1 = inbr[k], inbr[k + 1]
         e0, e1 = ieid[k], ieid[k + 1]
         for r in range(R):
-            out[o, r] -= JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r]
+            outer[r] -= JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r]
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_per_read(S, H, JR, ptr, nbr, eid, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
+def anneal_per_read(S, H, JR, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
                     scratch):
     """:func:`anneal_shared` with couplings per read: ``JR`` ((E + 1) × R, row E zeros)."""
     R = S.shape[1]
-    field, gain, outer = scratch[0], scratch[1], scratch[2:]
+    field, gain, outer = scratch[0], scratch[1], scratch[2]
     for t in range(betas.shape[0]):
         c = np.float32(2.0 * betas[t] * LOG2E)
         for q in range(cptr.shape[0] - 1):
             # the cluster's qubits one by one, then the cluster as a whole: the spins outside it
-            # do not move in between, so each member's outer field is still exact for the
-            # cluster move
-            for m in range(cptr[q], cptr[q + 1]):
-                i = members[m]
-                _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field)
-                _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer, m - cptr[q])
-                _flip_qubit(S, i, field, c, s0, s1, s2, s3)
+            # do not move in between, so the gain Σ s_i·outer_i, summed as each member moves, is
+            # exact for the cluster move
             for r in range(R):
                 gain[r] = 0.0
             for m in range(cptr[q], cptr[q + 1]):
-                i, o = members[m], m - cptr[q]
-                for r in range(R):
-                    gain[r] += S[i, r] * outer[o, r]
+                i = members[m]
+                _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field)
+                _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer)
+                _flip_member(S, i, field, c, s0, s1, s2, s3, outer, gain)
             _cluster_sign(gain, c, s0, s1, s2, s3)
             for m in range(cptr[q], cptr[q + 1]):
                 i = members[m]
@@ -410,5 +433,6 @@ def pack(n: int, u: np.ndarray, v: np.ndarray, clusters: list[np.ndarray]) -> di
     members = np.concatenate(clusters).astype(np.int64) if clusters else np.zeros(0, np.int64)
     cptr = np.concatenate([[0], np.cumsum([len(m) for m in clusters])]).astype(np.int64)
     free = np.flatnonzero(owner < 0).astype(np.int64)
-    return {"ptr": ptr, "nbr": nbr, "eid": eid, "cptr": cptr, "members": members, "iptr": iptr, "inbr": inbr,
+    deg = np.diff(bounds).astype(np.int64)
+    return {"ptr": ptr, "nbr": nbr, "eid": eid, "deg": deg, "cptr": cptr, "members": members, "iptr": iptr, "inbr": inbr,
             "ieid": ieid, "free": free}

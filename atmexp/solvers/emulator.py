@@ -516,7 +516,7 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
     s = settings
     n, E = len(model.h), len(model.j)
     packed = kern.pack(n, model.u, model.v, model.clusters)
-    index = [packed[k] for k in ("ptr", "nbr", "eid", "cptr", "members", "iptr", "inbr", "ieid", "free")]
+    index = [packed[k] for k in ("ptr", "nbr", "eid", "deg", "cptr", "members", "iptr", "inbr", "ieid", "free")]
     key_reads, key_j, key_h = (np.uint64(k) for k in seq.generate_state(3, np.uint64))
     sigma_h, sigma_j = float(s.noise_h_sigma), float(s.noise_j_sigma)
     h_call = None
@@ -546,7 +546,7 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
                 if hi > lo:
                     kern.start_batch(key_reads, read0, S[:, lo:hi], H[:, lo:hi], model.h, sigma_h,
                                      h_call is not None, *(g[lo:hi] for g in gens))
-        scratch = _aligned((2 + max(model.max_cluster_size, 1), R))
+        scratch = _aligned((3, R))
         if group[0][2] >= 0:
             J = np.stack([couplings(programming) for _, _, programming in group])
             kern.anneal_shared(S, H, J, seg, *index, betas, *gens, scratch)
