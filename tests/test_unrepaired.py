@@ -150,6 +150,25 @@ def test_through_the_embedding_composite(tiny, reads):
     assert m["success_probability"] == pytest.approx(repaired)
 
 
+def test_chains_of_one_qubit_keep_the_raw_reads_physical(tiny, reads):
+    """Every chain one qubit (a two-flight instance can embed so): dwave-system relabels such a
+    sample set in place when it unembeds; the raw reads kept must still carry the qubits' labels,
+    and with nothing to break every read is intact, so both p are the hand-counted optimal share."""
+    q, e_min, opt, _ = tiny
+    chains = {v: (10 + k,) for k, v in enumerate(q.variables)}
+    v0 = list(chains)[0]
+    rows = [(physical(chains, opt), 3), (physical(chains, dict(opt, **{v0: 1 - opt[v0]})), 7)]
+    out = sample_embedded(q.bqm, FixedReads(rows, sorted(c[0] for c in chains.values())), chains=chains,
+                          chain_strength=1.0, chain_break="minimize_energy", num_reads=10)
+    assert sorted(out.raw.variables) == sorted(c[0] for c in chains.values())
+    samples = Samples(out.logical, "hand", "simulated", 10, wall_s=1.0, time_per_read_us=20.0,
+                      t99_basis="anneal_time", raw=out.raw, chains=chains)
+    m = evaluate(q, e_min, samples, bootstrap=BOOT).values
+    assert m["intact_fraction"] == 1.0
+    assert m["success_probability_unrepaired"] == pytest.approx(0.3)
+    assert m["success_probability"] == pytest.approx(0.3)
+
+
 def test_no_reads_intact_and_no_reference(tiny, reads):
     q, e_min, _, chains = tiny
     broken = [r for r in reads if not r[2]]

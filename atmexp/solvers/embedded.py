@@ -56,7 +56,10 @@ class RecordingComposite(_PassThrough):
         ss = self.child.sample(bqm, **parameters)
         ss.resolve()
         self.raw.append(ss)
-        return ss
+        # a copy upwards: when every chain is one qubit, dwave-system's unembed_sampleset relabels
+        # the sample set it is given in place, which would leave the kept raw reads with logical
+        # labels
+        return ss.copy()
 
 
 def mock_sa_qpu(target, *, num_sweeps: int, seed: int):
