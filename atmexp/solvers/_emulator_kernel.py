@@ -100,9 +100,10 @@ def coupler_errors(key, programming, sigma, E):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _next24(s0, s1, s2, s3, r):
-    """xoshiro128+ step of lane r; its top 24 bits."""
-    a0, a1, a2, a3 = s0[r], s1[r], s2[r], s3[r]
+def _xoshiro(a0, a1, a2, a3):
+    """One xoshiro128+ step of a lane's state (a0, a1, a2, a3): the top 24 bits of its output and
+    the next state. Scalars in and out: an inlined helper given the state arrays would count their
+    references inside the flip loops, which stops them vectorising."""
     out = np.uint32(a0 + a3)
     t = np.uint32(a1 << np.uint32(9))
     a2 ^= a0
@@ -110,9 +111,15 @@ def _next24(s0, s1, s2, s3, r):
     a1 ^= a2
     a0 ^= a3
     a2 ^= t
-    s0[r], s1[r], s2[r] = a0, a1, a2
-    s3[r] = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
-    return np.int32(out >> np.uint32(8))
+    a3 = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
+    return np.int32(out >> np.uint32(8)), a0, a1, a2, a3
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _next24(s0, s1, s2, s3, r):
+    """xoshiro128+ step of lane r; its top 24 bits."""
+    u, s0[r], s1[r], s2[r], s3[r] = _xoshiro(s0[r], s1[r], s2[r], s3[r])
+    return u
 
 
 @numba.njit(cache=True, nogil=True)
@@ -164,21 +171,12 @@ def _threshold(x):
 @numba.njit(cache=True, nogil=True, inline="always")
 def _take(x, a0, a1, a2, a3):
     """Whether a lane with generator state (a0, a1, a2, a3) takes a move of P = 2^min(0, x):
-    u + 1 ≤ P·2^24, u the top 24 bits of its next xoshiro128+ output; and the advanced state.
-    Scalars in and out: an inlined helper given the state arrays would count their references
-    inside the loop, which stops it vectorising."""
+    u + 1 ≤ P·2^24, u the top 24 bits of its next xoshiro128+ output; and the advanced state."""
     x = min(x, np.float32(0.0))
     x = max(x, np.float32(-25.0))
     thr = _threshold(x)
-    out = np.uint32(a0 + a3)
-    t = np.uint32(a1 << np.uint32(9))
-    a2 ^= a0
-    a3 ^= a1
-    a1 ^= a2
-    a0 ^= a3
-    a2 ^= t
-    a3 = np.uint32((a3 << np.uint32(11)) | (a3 >> np.uint32(21)))
-    return np.float32(np.int32(out >> np.uint32(8))) + np.float32(1.0) <= thr, a0, a1, a2, a3
+    u, a0, a1, a2, a3 = _xoshiro(a0, a1, a2, a3)
+    return np.float32(u) + np.float32(1.0) <= thr, a0, a1, a2, a3
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
