@@ -353,7 +353,8 @@ def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer):
 @numba.njit(cache=True, nogil=True)
 def anneal_per_read(S, H, JR, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
                     scratch):
-    """:func:`anneal_shared` with couplings per read: ``JR`` ((E + 1) × R, row E zeros)."""
+    """:func:`anneal_shared` with couplings per read: ``JR`` ((E + 1) × R, row E zeros). ``deg`` is
+    taken for the same index arguments and not used: the first pass here keeps its padding."""
     R = S.shape[1]
     field, gain, outer = scratch[0], scratch[1], scratch[2]
     for t in range(betas.shape[0]):
