@@ -58,12 +58,13 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 
 No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
 vector width, and the fused multiply-adds (IEEE's fusedMultiplyAdd, one rounding) not on whether
-the CPU has an FMA instruction. (The initial fields' Box–Muller calls the C library's log, cos and
-sin, as before.)
+the CPU has an FMA instruction. The initial fields' Box–Muller gives the C library's log, cos and
+sin results, as before, by vectorised polynomials and a rounding test (:mod:`atmexp.solvers._gaussian`).
 """
 
 from __future__ import annotations
 
+from atmexp.solvers._gaussian import field_pair, field_pair_libm
 from atmexp.solvers._numba import fma32, interleaved, numba
 import numpy as np
 
@@ -122,35 +123,55 @@ def _next24(s0, s1, s2, s3, r):
     return u
 
 
-@numba.njit(cache=True, nogil=True)
-def start_batch(key, first_read, S, H, h, sigma_h, fixed_h, s0, s1, s2, s3):
-    """Seed the generators of reads first_read … first_read + R − 1, draw their initial spins into
-    ``S[:n]`` (row n zeros) and their fields h + δh into ``H`` (n × R); with
-    ``fixed_h`` (one realisation for the whole call) ``H`` is left as given. Each read draws its
-    spins, then its fields, in qubit order; the loops run over the reads innermost, along the rows
-    of ``S`` and ``H``, which leaves every read's stream as it was and lets the generator step
-    vectorise."""
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def start_batch(key, first_read, S, H, lo, hi, h, sigma_h, fixed_h, s0, s1, s2, s3):
+    """Seed the generators of lanes lo … hi − 1 as those of reads first_read …
+    first_read + hi − lo − 1, draw their initial spins into ``S[:n]`` (row n zeros) and their
+    fields h + δh into ``H`` (n × lanes); with ``fixed_h`` (one realisation for the whole call)
+    ``H`` is left as given. Each read draws its spins, then its fields (:mod:`._gaussian`), in
+    qubit order; the loops run over the lanes innermost, along the rows of ``S`` and ``H``, which
+    leaves every read's stream as it was and lets the generator step vectorise. (The whole arrays
+    and a lane range, not a slice of columns: a slice's rows have a stride numba does not know,
+    and its loops then do not vectorise.)"""
     n = h.shape[0]
-    R = S.shape[1]
-    for r in range(R):
-        x = np.uint64(key + np.uint64(first_read + r) * _GOLDEN)
+    L, U = np.uint64(lo), np.uint64(hi)  # unsigned: no wraparound test per index, which stops vectorising
+    for r in range(L, U):
+        x = np.uint64(key + np.uint64(first_read + np.int64(r) - lo) * _GOLDEN)
         x, a = _splitmix64(x)
         x, b = _splitmix64(x)
         s0[r], s1[r] = np.uint32(a & np.uint64(0xFFFFFFFF)), np.uint32(a >> np.uint64(32))
         s2[r], s3[r] = np.uint32(b & np.uint64(0xFFFFFFFF)), np.uint32(b >> np.uint64(32)) | np.uint32(1)
     for i in range(n):
-        for r in range(R):
+        for r in range(L, U):
             S[i, r] = np.float32(1.0) if _next24(s0, s1, s2, s3, r) & 1 else np.float32(-1.0)
-    S[n, :] = 0.0
-    if not fixed_h:
-        for i in range(0, n, 2):
-            for r in range(R):
-                u1 = (np.float64(_next24(s0, s1, s2, s3, r)) + 1.0) * 2.0 ** -24
-                u2 = np.float64(_next24(s0, s1, s2, s3, r)) * 2.0 ** -24
-                rad = sigma_h * np.sqrt(-2.0 * np.log(u1))
-                H[i, r] = np.float32(h[i] + rad * np.cos(2.0 * np.pi * u2))
-                if i + 1 < n:
-                    H[i + 1, r] = np.float32(h[i + 1] + rad * np.sin(2.0 * np.pi * u2))
+    for r in range(L, U):
+        S[n, r] = 0.0
+    if fixed_h:
+        return
+    # the generator steps in one vectorised loop, the pairs in another, and the rare pairs whose
+    # float32 the polynomials cannot vouch for again by the C library
+    u1 = np.empty(hi)
+    u2 = np.empty(hi)
+    unsure = np.empty(hi, np.bool_)
+    for i in range(0, n, 2):
+        for r in range(L, U):
+            u1[r] = (np.float64(_next24(s0, s1, s2, s3, r)) + 1.0) * 2.0 ** -24
+            u2[r] = np.float64(_next24(s0, s1, s2, s3, r)) * 2.0 ** -24
+        ha = np.float64(h[i])
+        b = min(i + 1, n - 1)  # a last odd row's sine lands on itself, then is overwritten
+        hb = np.float64(h[b])
+        any_unsure = False
+        for r in range(L, U):
+            fa, fb, unsure[r] = field_pair(ha, hb, u1[r], u2[r], sigma_h)
+            H[b, r] = fb
+            H[i, r] = fa
+            any_unsure |= unsure[r]
+        if any_unsure:
+            for r in range(L, U):
+                if unsure[r]:
+                    fa, fb = field_pair_libm(ha, hb, u1[r], u2[r], sigma_h)
+                    H[b, r] = fb
+                    H[i, r] = fa
 
 
 @numba.njit(cache=True, nogil=True, inline="always")

@@ -544,8 +544,7 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
         for (first, reads, _), a, b in zip(group, seg[:-1], seg[1:]):
             for lo, hi, read0 in ((a, a + reads, first), (a + reads, b, _PAD_READ + first)):
                 if hi > lo:
-                    kern.start_batch(key_reads, read0, S[:, lo:hi], H[:, lo:hi], model.h, sigma_h,
-                                     h_call is not None, *(g[lo:hi] for g in gens))
+                    kern.start_batch(key_reads, read0, S, H, lo, hi, model.h, sigma_h, h_call is not None, *gens)
         scratch = _aligned((3, R))
         if group[0][2] >= 0:
             J = np.stack([couplings(programming) for _, _, programming in group])
