@@ -313,11 +313,12 @@ def test_histogram_is_numpys_unique_of_rows(low):
     for width in (1, 7, 8, 9, 61):
         rows = rng.choice(np.array([low, 1], np.int8), size=(12, width))
         states = rows[rng.integers(0, 12, 400)]
-        got, counts = _histogram(states)
-        want, want_counts = np.unique(states, axis=0, return_counts=True)
-        assert np.array_equal(got, want) and np.array_equal(counts, want_counts)
-    got, counts = _histogram(np.zeros((5, 0), np.int8))
-    assert got.shape == (1, 0) and counts.tolist() == [5]
+        first, counts = _histogram(states)
+        want, want_first, want_counts = np.unique(states, axis=0, return_index=True, return_counts=True)
+        assert np.array_equal(states[first], want) and np.array_equal(counts, want_counts)
+        assert np.array_equal(first, want_first)
+    first, counts = _histogram(np.zeros((5, 0), np.int8))
+    assert first.tolist() == [0] and counts.tolist() == [5]
 
 
 def test_fma32_rounds_once():
@@ -332,3 +333,32 @@ def test_fma32_rounds_once():
     a, one = np.float32(1 + 2.0 ** -12), np.float32(1.0)
     assert fused(a, a, -one) == np.float32(2.0 ** -11 + 2.0 ** -24)
     assert a * a - one == np.float32(2.0 ** -11)
+
+
+@pytest.mark.parametrize("vartype", ["SPIN", "BINARY"])
+def test_samples_come_in_sorted_label_order_with_their_own_energies(vartype):
+    # The compiled path computes energies, histogram keys and dimod's label order per batch in
+    # the worker threads; the sample set must be the one dimod would build from the reads.
+    rng = np.random.default_rng(11)
+    names = {v: f"q{k:03d}" for v, k in zip(CHIMERA.nodes, rng.permutation(CHIMERA.number_of_nodes()))}
+    graph = nx.relabel_nodes(CHIMERA, names)
+    order = list(graph.nodes)
+    rng.shuffle(order)
+    bqm = dimod.BinaryQuadraticModel(vartype)
+    for v in order:
+        bqm.add_variable(v, rng.uniform(-1, 1))
+    for a, b in graph.edges:
+        bqm.add_quadratic(a, b, rng.uniform(-1, 1))
+    sampler = QpuEmulatorSampler(graph, num_threads=2, batch_size=16)
+    raw = sampler.sample(bqm, num_reads=300, seed=4, annealing_time=1.0, answer_mode="raw")
+    hist = sampler.sample(bqm, num_reads=300, seed=4, annealing_time=1.0)
+    for ss in (raw, hist):
+        assert list(ss.variables) == sorted(order)
+        assert set(np.unique(ss.record.sample)) <= set(dimod.as_vartype(vartype).value)
+        assert np.array_equal(ss.record.energy, bqm.energies((ss.record.sample, ss.variables)))
+    counts: dict[bytes, int] = {}
+    for row in raw.record.sample:
+        counts[row.tobytes()] = counts.get(row.tobytes(), 0) + 1
+    assert len(counts) < 300  # some reads repeat, so the histogram aggregates
+    assert {row.tobytes(): int(k) for row, k in zip(hist.record.sample, hist.record.num_occurrences)} == counts
+    assert np.all(np.diff(hist.record.energy) >= 0)

@@ -407,20 +407,22 @@ anneal_shared = interleaved(anneal_shared)
 anneal_per_read = interleaved(anneal_per_read)
 
 
-def _pad4(rows: list[tuple[np.ndarray, ...]], fill: list[int], *, first: int = 4,
-          step: int = 4) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Concatenate per-row columns (a tuple of arrays per row), each row padded with ``fill`` to
-    ``first`` + a multiple of ``step`` entries; returns the row pointer and the columns."""
-    lengths = np.array([len(g[0]) for g in rows], np.int64)
+def _padded(lengths: np.ndarray, columns: list[np.ndarray], fill: list[int], *, first: int,
+            step: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Rows of ``lengths[r]`` consecutive entries of ``columns`` (row after row), each row padded
+    with ``fill`` to ``first`` + a multiple of ``step`` entries; the row pointer and the columns."""
+    lengths = np.asarray(lengths, np.int64)
     padded = first + np.maximum(0, -(-(lengths - first) // step) * step)
     ptr = np.concatenate([[0], np.cumsum(padded)]).astype(np.int64)
-    cols = [np.empty(int(ptr[-1]), np.int64) for _ in fill]
-    for row, g in enumerate(rows):
-        a, b = ptr[row], ptr[row + 1]
-        for col, values, pad in zip(cols, g, fill):
-            col[a:a + len(values)] = values
-            col[a + len(values):b] = pad
-    return ptr, cols
+    # entry k of row r goes to ptr[r] + k
+    start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    at = np.repeat(ptr[:-1] - start, lengths) + np.arange(int(lengths.sum()), dtype=np.int64)
+    out = []
+    for col, pad in zip(columns, fill):
+        dense = np.full(int(ptr[-1]), pad, np.int64)
+        dense[at] = col
+        out.append(dense)
+    return ptr, out
 
 
 def pack(n: int, u: np.ndarray, v: np.ndarray, clusters: list[np.ndarray]) -> dict[str, np.ndarray]:
@@ -433,26 +435,25 @@ def pack(n: int, u: np.ndarray, v: np.ndarray, clusters: list[np.ndarray]) -> di
     edge = np.concatenate([np.arange(E), np.arange(E)])
     order = np.lexsort((dst, src))
     src, dst, edge = src[order], dst[order], edge[order]
-    bounds = np.searchsorted(src, np.arange(n + 1))
+    deg = np.bincount(src, minlength=n).astype(np.int64)
     # a qubit's first pass adds 6 couplers (Chimera's degree), the others 4
-    ptr, (nbr, eid) = _pad4([(dst[bounds[i]:bounds[i + 1]], edge[bounds[i]:bounds[i + 1]]) for i in range(n)],
-                            [n, E], first=6)
+    ptr, (nbr, eid) = _padded(deg, [dst, edge], [n, E], first=6, step=4)
     owner = np.full(n, -1, np.int64)
     for q, qubits in enumerate(clusters):
         owner[qubits] = q
-    inner = []
-    for q, qubits in enumerate(clusters):
-        for i in qubits:
-            lo, hi = bounds[i], bounds[i + 1]
-            keep = owner[dst[lo:hi]] == q
-            inner.append((dst[lo:hi][keep], edge[lo:hi][keep]))
-    if inner:
-        iptr, (inbr, ieid) = _pad4(inner, [n, E], first=0, step=2)
+    members = np.concatenate(clusters).astype(np.int64) if clusters else np.zeros(0, np.int64)
+    if len(members):
+        # member m's couplers inside its cluster, members in update order
+        inside = (owner[src] >= 0) & (owner[src] == owner[dst])
+        count = np.bincount(src[inside], minlength=n)
+        first_inside = np.concatenate([[0], np.cumsum(count)[:-1]])
+        lengths = count[members]
+        start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+        pick = np.repeat(first_inside[members] - start, lengths) + np.arange(int(lengths.sum()))
+        iptr, (inbr, ieid) = _padded(lengths, [dst[inside][pick], edge[inside][pick]], [n, E], first=0, step=2)
     else:
         iptr, inbr, ieid = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
-    members = np.concatenate(clusters).astype(np.int64) if clusters else np.zeros(0, np.int64)
     cptr = np.concatenate([[0], np.cumsum([len(m) for m in clusters])]).astype(np.int64)
     free = np.flatnonzero(owner < 0).astype(np.int64)
-    deg = np.diff(bounds).astype(np.int64)
     return {"ptr": ptr, "nbr": nbr, "eid": eid, "deg": deg, "cptr": cptr, "members": members, "iptr": iptr, "inbr": inbr,
             "ieid": ieid, "free": free}

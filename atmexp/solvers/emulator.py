@@ -161,7 +161,7 @@ from __future__ import annotations
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
-from typing import Iterable, Mapping, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 import dimod
 import networkx as nx
@@ -400,21 +400,14 @@ def _clusters(n: int, u: np.ndarray, v: np.ndarray, j: np.ndarray, chains: list[
     return [g for g in groups if len(g) > 1]
 
 
-def _order(spin: dimod.BinaryQuadraticModel, *, scale: float, chains_idx: list[np.ndarray] | None,
-           settings: EmulatorSettings, colour: bool) -> _Ordered:
-    """The model in update order: by colour classes (``colour``, for the numpy kernel, which
-    updates a class at once), else in the model's own order (the compiled kernel updates one
-    qubit or cluster after another, for which any fixed order is a valid sweep)."""
-    variables = list(spin.variables)
+def _order(variables: list, h0: np.ndarray, u0: np.ndarray, v0: np.ndarray, j0: np.ndarray, *, scale: float,
+           chains_idx: list[np.ndarray] | None, settings: EmulatorSettings, colour: bool) -> _Ordered:
+    """The SPIN model (``variables``, h0, couplers (u0[e], v0[e]) of j0 as dimod's
+    ``to_numpy_vectors`` gives them) in update order: by colour classes (``colour``, for the numpy
+    kernel, which updates a class at once), else in the model's own order (the compiled kernel
+    updates one qubit or cluster after another, for which any fixed order is a valid sweep)."""
     n = len(variables)
-    index = {x: k for k, x in enumerate(variables)}
-    h0 = np.array([spin.linear[x] for x in variables], dtype=float)
-    if spin.num_interactions:
-        u0, v0, jq = zip(*((index[a], index[b], c) for (a, b), c in spin.quadratic.items()))
-        u0, v0, j0 = np.array(u0, np.int64), np.array(v0, np.int64), np.array(jq, float)
-    else:
-        u0 = v0 = np.zeros(0, np.int64)
-        j0 = np.zeros(0)
+    u0, v0 = u0.astype(np.int64), v0.astype(np.int64)
     # Qubits of one colour class are made contiguous, so a class is a slice of the state.
     colours = _colour_classes(n, u0, v0) if colour else np.zeros(n, np.int64)
     perm = np.argsort(colours, kind="stable")
@@ -460,16 +453,52 @@ def _aligned(shape: tuple[int, ...], dtype=np.float32) -> np.ndarray:
 
 
 def _histogram(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(states, axis=0, return_counts=True)`` for rows of ±1 or 0/1: the same rows in the
-    same order. Rows packed to bits (first variable the most significant) compare as bytes exactly
-    as the rows compare lexicographically, and sorting them as opaque keys of 1/8 the size is some
-    100× faster than numpy's sort of structured rows (1 s for 10^4 reads of 1,015 qubits)."""
+    """``np.unique(states, axis=0, return_index=True, return_counts=True)[1:]`` for rows of ±1 or
+    0/1: the first row of each distinct one, and its count, in the same order as numpy's. Rows
+    packed to bits (first variable the most significant) compare as bytes exactly as the rows
+    compare lexicographically, and sorting them as opaque keys of 1/8 the size is some 100× faster
+    than numpy's sort of structured rows (1 s for 10^4 reads of 1,015 qubits)."""
     if states.shape[1] == 0:
-        return states[:1], np.array([len(states)], np.int64)
-    packed = np.packbits(states > 0, axis=1)
-    keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
-    _, first, counts = np.unique(keys, return_index=True, return_counts=True)
-    return states[first], counts
+        return np.zeros(1, np.int64), np.array([len(states)], np.int64)
+    return _histogram_of_keys(np.packbits(states > 0, axis=1))
+
+
+def _histogram_of_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_histogram` of the rows whose ``np.packbits(rows > 0, axis=1)`` are ``keys``."""
+    _, first, counts = np.unique(keys.view(np.dtype((np.void, keys.shape[1]))).ravel(), return_index=True,
+                                 return_counts=True)
+    return first, counts
+
+
+class _PerBatch:
+    """The work per read that follows the anneal, done by :func:`_anneal_compiled`'s worker on
+    each batch's rows as soon as they are final, while the other threads anneal on: the rows in
+    the model's vartype, their energies (dimod's, as before), their histogram keys (of the rows in
+    the model's order, so the histogram's order of distinct rows is as before), and then the rows'
+    columns in ``sorted_labels``' order, the order ``SampleSet.from_samples`` would otherwise
+    gather them into on one thread (dimod 0.12 gathers even labels already sorted)."""
+
+    def __init__(self, bqm: dimod.BinaryQuadraticModel, labels: list, *, num_reads: int, histogram: bool):
+        self.bqm, self.labels = bqm, labels
+        try:  # as from_samples sorts: stably, and not at all for labels Python cannot order
+            perm = sorted(range(len(labels)), key=labels.__getitem__)
+        except TypeError:
+            perm = list(range(len(labels)))
+        self.perm = None if perm == list(range(len(labels))) else np.array(perm, np.int64)
+        self.sorted_labels = [labels[k] for k in perm]
+        self.energies = np.empty(num_reads)
+        self.keys = np.empty((num_reads, -(-len(labels) // 8)), np.uint8) if histogram else None
+
+    def __call__(self, first: int, rows: np.ndarray) -> None:
+        if self.bqm.vartype is dimod.BINARY:
+            rows += 1
+            rows //= 2
+        stop = first + len(rows)
+        self.energies[first:stop] = self.bqm.energies((rows, self.labels))
+        if self.keys is not None:
+            self.keys[first:stop] = np.packbits(rows > 0, axis=1)
+        if self.perm is not None:
+            rows[:] = rows[:, self.perm]
 
 
 def _batches(num_reads: int, settings: EmulatorSettings) -> list[tuple[int, int, int]]:
@@ -505,11 +534,15 @@ def _groups(batches: list[tuple[int, int, int]], *, threads: int, per_read: bool
 
 
 def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, settings: EmulatorSettings,
-                     seq: np.random.SeedSequence, num_threads: int | None) -> tuple[np.ndarray, int]:
+                     seq: np.random.SeedSequence, num_threads: int | None,
+                     finish: Callable[[int, np.ndarray], None] | None = None) -> tuple[np.ndarray, int]:
     """Final states (num_reads × n, int8, internal order) from the compiled kernel, and the threads
     used. Batches of at most ``batch_size`` reads of one programming run on a thread pool; every
     read's random streams are its own (:mod:`atmexp.solvers._emulator_kernel`), so neither the
-    batching nor the thread count changes a sample."""
+    batching nor the thread count changes a sample. ``finish(first, rows)``, if given, is called
+    in the worker thread on each batch's rows (a view of the result, which it may change in place)
+    as soon as they are final: the GIL-bound work per read then overlaps the other threads' anneal
+    instead of following it."""
     from atmexp.solvers import _emulator_kernel as kern
     from atmexp.solvers._numba import SIMD_LANES
 
@@ -557,6 +590,8 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
             kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
         for (first, reads, _), a in zip(group, seg[:-1]):
             out[first:first + reads] = S[:n, a:a + reads].T
+            if finish is not None:
+                finish(first, out[first:first + reads])
 
     batches = _batches(num_reads, s)
     threads = max(1, min(num_threads or usable_cores(), len(batches)))
@@ -676,13 +711,15 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         s = self.settings
         return max(s.min_sweeps, int(round(s.sweeps_per_us * annealing_time)))
 
-    def _check_structure(self, bqm: dimod.BinaryQuadraticModel) -> None:
-        for v in bqm.variables:
-            if v not in self._nodeset:
-                raise StructureError(f"variable {v!r} is not a qubit of this solver")
-        for a, b in bqm.quadratic:
-            if (a, b) not in self._edgeset and (b, a) not in self._edgeset:
-                raise StructureError(f"interaction {(a, b)!r} is not a coupler of this solver")
+    def _check_structure(self, variables: list, u: np.ndarray, v: np.ndarray) -> None:
+        """StructureError for a variable not a qubit, or a coupler (variables[u[e]], variables[v[e]])
+        not on the graph."""
+        for x in variables:
+            if x not in self._nodeset:
+                raise StructureError(f"variable {x!r} is not a qubit of this solver")
+        for a, b in zip(u.tolist(), v.tolist()):
+            if (variables[a], variables[b]) not in self._edgeset and (variables[b], variables[a]) not in self._edgeset:
+                raise StructureError(f"interaction {(variables[a], variables[b])!r} is not a coupler of this solver")
 
     def sample(
         self,
@@ -715,11 +752,11 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             raise ValueError(f"annealing_time must be in [{lo}, {hi}] µs, not {annealing_time}")
         if answer_mode not in ("histogram", "raw"):
             raise ValueError(f"answer_mode must be histogram or raw, not {answer_mode!r}")
-        self._check_structure(bqm)
         spin = bqm if bqm.vartype is dimod.SPIN else bqm.change_vartype(dimod.SPIN, inplace=False)
-
-        h = np.fromiter(spin.linear.values(), dtype=float, count=spin.num_variables)
-        j = np.fromiter(spin.quadratic.values(), dtype=float, count=spin.num_interactions)
+        # the couplers in the order of spin.quadratic (each programming's δJ is drawn in it)
+        variables = list(spin.variables)
+        h, (u0, v0, j), _ = spin.to_numpy_vectors(variable_order=variables)
+        self._check_structure(variables, u0, v0)
         if auto_scale:
             scale = auto_scale_factor(h, j, h_range=s.h_range, j_range=s.j_range)
         else:
@@ -738,10 +775,13 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         betas = np.geomspace(b0, b1, num_sweeps) if num_sweeps > 1 else np.array([b1])
 
         if spin.num_variables:
-            model = _order(spin, scale=scale, chains_idx=chains_idx, settings=s, colour=s.kernel == "numpy")
+            model = _order(variables, h, u0, v0, j, scale=scale, chains_idx=chains_idx, settings=s,
+                           colour=s.kernel == "numpy")
+            labels = model.labels
             if s.kernel == "numba":
+                per_batch = _PerBatch(bqm, labels, num_reads=num_reads, histogram=answer_mode == "histogram")
                 states, threads = _anneal_compiled(model, num_reads=num_reads, betas=betas, settings=s, seq=seq,
-                                                   num_threads=self.num_threads)
+                                                   num_threads=self.num_threads, finish=per_batch)
             else:
                 from atmexp.solvers import emulator_numpy
 
@@ -750,19 +790,19 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                     emulator_numpy.compile_classes(model), num_reads=num_reads, betas=betas,
                     sigma_h=s.noise_h_sigma, sigma_j=s.noise_j_sigma, refresh=s.noise_refresh,
                     reads_per_programming=s.reads_per_programming, batch_size=s.batch_size, rng=rng)
-                threads = 1
-            labels = model.labels
+                threads, per_batch = 1, None
+                if bqm.vartype is dimod.BINARY:
+                    states = (states + 1) // 2
         else:
-            model, states, labels, threads = None, np.zeros((num_reads, 0), np.int8), [], 0
-        if bqm.vartype is dimod.BINARY:
-            states = (states + 1) // 2
+            model, states, labels, threads, per_batch = None, np.zeros((num_reads, 0), np.int8), [], 0, None
         occurrences = np.ones(num_reads, dtype=np.int64)
         if answer_mode == "histogram" and num_reads > 1:
-            states, occurrences = _histogram(states)
-        energies = bqm.energies((states, labels))
-        if answer_mode == "histogram":
+            first, occurrences = _histogram(states) if per_batch is None else _histogram_of_keys(per_batch.keys)
+            energies = bqm.energies((states[first], labels)) if per_batch is None else per_batch.energies[first]
             order = np.argsort(energies, kind="stable")
-            states, occurrences, energies = states[order], occurrences[order], energies[order]
+            states, occurrences, energies = states[first[order]], occurrences[order], energies[order]
+        else:
+            energies = bqm.energies((states, labels)) if per_batch is None else per_batch.energies
 
         timing = timing_model(
             num_reads=num_reads,
@@ -805,6 +845,10 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 "wall_time_s": time.perf_counter() - t_wall,
             },
         }
+        if per_batch is not None:  # its columns are already in the order from_samples would sort them to
+            return dimod.SampleSet.from_samples((states, per_batch.sorted_labels), vartype=bqm.vartype,
+                                                energy=energies, num_occurrences=occurrences, info=info,
+                                                sort_labels=False)
         return dimod.SampleSet.from_samples((states, labels), vartype=bqm.vartype, energy=energies,
                                             num_occurrences=occurrences, info=info)
 
