@@ -16,7 +16,7 @@ vectorise; the result is then checked as in Ziv's rounding test:
 - so the float64 value v differs from the C library's by less than
   :math:`E = 2^{-40} ρ|\cos θ| + 2^{-50}|v|` (the polynomials' error, with room, plus the roundings);
 - float32(v) is then the C library's float32 unless a rounding boundary of float32 (a midpoint
-  between two floats) lies within E of v; for those few lanes (some 3 in 10^5) the pair is computed
+  between two floats) lies within E of v; for those few pairs (some 4 in 10^5) it is computed
   again with the C library's functions.
 
 So the fields, and every sample, are what the C library's Box–Muller gives, and a batch starts
