@@ -472,11 +472,11 @@ def _histogram_of_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 class _PerBatch:
     """The work per read that follows the anneal, done by :func:`_anneal_compiled`'s worker on
-    each batch's rows as soon as they are final, while the other threads anneal on: the rows in
-    the model's vartype, their energies (dimod's, as before), their histogram keys (of the rows in
-    the model's order, so the histogram's order of distinct rows is as before), and then the rows'
-    columns in ``sorted_labels``' order, the order ``SampleSet.from_samples`` would otherwise
-    gather them into on one thread (dimod 0.12 gathers even labels already sorted)."""
+    each kernel call's rows as soon as they are final, while the other threads anneal on: the
+    rows in the model's vartype, their energies (dimod's, as before), their histogram keys (of the
+    rows in the model's order, so the histogram's order of distinct rows is as before), and then
+    the rows' columns in ``sorted_labels``' order, the order ``SampleSet.from_samples`` would
+    otherwise gather them into on one thread (dimod 0.12 gathers even labels already sorted)."""
 
     def __init__(self, bqm: dimod.BinaryQuadraticModel, labels: list, *, num_reads: int, histogram: bool):
         self.bqm, self.labels = bqm, labels
@@ -540,8 +540,8 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
     used. Batches of at most ``batch_size`` reads of one programming run on a thread pool; every
     read's random streams are its own (:mod:`atmexp.solvers._emulator_kernel`), so neither the
     batching nor the thread count changes a sample. ``finish(first, rows)``, if given, is called
-    in the worker thread on each batch's rows (a view of the result, which it may change in place)
-    as soon as they are final: the GIL-bound work per read then overlaps the other threads' anneal
+    in the worker thread on each kernel call's rows (a view of the result, which it may change in
+    place) as soon as they are final: the GIL-bound work per read then overlaps the other threads' anneal
     instead of following it."""
     from atmexp.solvers import _emulator_kernel as kern
     from atmexp.solvers._numba import SIMD_LANES
@@ -590,8 +590,9 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
             kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
         for (first, reads, _), a in zip(group, seg[:-1]):
             out[first:first + reads] = S[:n, a:a + reads].T
-            if finish is not None:
-                finish(first, out[first:first + reads])
+        if finish is not None:  # a group's batches are consecutive reads
+            first, stop = group[0][0], group[-1][0] + group[-1][1]
+            finish(first, out[first:stop])
 
     batches = _batches(num_reads, s)
     threads = max(1, min(num_threads or usable_cores(), len(batches)))
