@@ -407,6 +407,13 @@ anneal_shared = interleaved(anneal_shared)
 anneal_per_read = interleaved(anneal_per_read)
 
 
+def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """The concatenation of range(starts[r], starts[r] + lengths[r]) over the rows r."""
+    lengths = np.asarray(lengths, np.int64)
+    offsets = np.cumsum(lengths) - lengths
+    return np.repeat(np.asarray(starts, np.int64) - offsets, lengths) + np.arange(int(lengths.sum()), dtype=np.int64)
+
+
 def _padded(lengths: np.ndarray, columns: list[np.ndarray], fill: list[int], *, first: int,
             step: int) -> tuple[np.ndarray, list[np.ndarray]]:
     """Rows of ``lengths[r]`` consecutive entries of ``columns`` (row after row), each row padded
@@ -414,9 +421,7 @@ def _padded(lengths: np.ndarray, columns: list[np.ndarray], fill: list[int], *, 
     lengths = np.asarray(lengths, np.int64)
     padded = first + np.maximum(0, -(-(lengths - first) // step) * step)
     ptr = np.concatenate([[0], np.cumsum(padded)]).astype(np.int64)
-    # entry k of row r goes to ptr[r] + k
-    start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
-    at = np.repeat(ptr[:-1] - start, lengths) + np.arange(int(lengths.sum()), dtype=np.int64)
+    at = _ranges(ptr[:-1], lengths)  # entry k of row r goes to ptr[r] + k
     out = []
     for col, pad in zip(columns, fill):
         dense = np.full(int(ptr[-1]), pad, np.int64)
@@ -442,17 +447,11 @@ def pack(n: int, u: np.ndarray, v: np.ndarray, clusters: list[np.ndarray]) -> di
     for q, qubits in enumerate(clusters):
         owner[qubits] = q
     members = np.concatenate(clusters).astype(np.int64) if clusters else np.zeros(0, np.int64)
-    if len(members):
-        # member m's couplers inside its cluster, members in update order
-        inside = (owner[src] >= 0) & (owner[src] == owner[dst])
-        count = np.bincount(src[inside], minlength=n)
-        first_inside = np.concatenate([[0], np.cumsum(count)[:-1]])
-        lengths = count[members]
-        start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
-        pick = np.repeat(first_inside[members] - start, lengths) + np.arange(int(lengths.sum()))
-        iptr, (inbr, ieid) = _padded(lengths, [dst[inside][pick], edge[inside][pick]], [n, E], first=0, step=2)
-    else:
-        iptr, inbr, ieid = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
+    # member m's couplers inside its cluster, members in update order
+    inside = (owner[src] >= 0) & (owner[src] == owner[dst])
+    count = np.bincount(src[inside], minlength=n)
+    pick = _ranges((np.cumsum(count) - count)[members], count[members])
+    iptr, (inbr, ieid) = _padded(count[members], [dst[inside][pick], edge[inside][pick]], [n, E], first=0, step=2)
     cptr = np.concatenate([[0], np.cumsum([len(m) for m in clusters])]).astype(np.int64)
     free = np.flatnonzero(owner < 0).astype(np.int64)
     return {"ptr": ptr, "nbr": nbr, "eid": eid, "deg": deg, "cptr": cptr, "members": members, "iptr": iptr, "inbr": inbr,
