@@ -7,12 +7,15 @@ MLFLOW_DB := sqlite:///$(CURDIR)/outputs/mlflow.db
 
 UI_PORT ?= 5000
 SERVER_PORT ?= 5001
+# The local Solver API service (emulated QPUs): make sapi SAPI_PORT=8765 SAPI_TOKEN=local-secret
+SAPI_PORT ?= 8765
+SAPI_TOKEN ?= local-secret
 # A PostgreSQL backend instead: make server SERVER_BACKEND=postgresql://user:pass@localhost/mlflow
 SERVER_BACKEND ?= sqlite:///$(CURDIR)/outputs/server/mlflow.db
 # Where the server keeps artifacts (a server of its own elsewhere: make server SERVER_ARTIFACTS=/abs/dir)
 SERVER_ARTIFACTS ?= $(CURDIR)/outputs/server/artifacts
 
-.PHONY: install run test test-all ui server postgres ray bench clean
+.PHONY: install run test test-all ui server sapi postgres ray bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -40,6 +43,9 @@ server: install
 	mkdir -p outputs/server '$(SERVER_ARTIFACTS)'
 	$(BIN)/mlflow server --backend-store-uri '$(SERVER_BACKEND)' --artifacts-destination '$(SERVER_ARTIFACTS)' \
 		--host 127.0.0.1 --port $(SERVER_PORT)
+
+sapi: install
+	$(BIN)/python -m atmexp.sapi --host 127.0.0.1 --port $(SAPI_PORT) --token '$(SAPI_TOKEN)'
 
 # PostgreSQL for `make server SERVER_BACKEND=postgresql://...`: Debian's server package (apt-get, as
 # root, once) and the driver (psycopg2-binary, the extra `postgres`) in .venv. Safe to rerun.

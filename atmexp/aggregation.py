@@ -67,7 +67,8 @@ def parent_metrics(runs) -> dict[str, float]:
     """The sweep at a glance, as metrics of its parent so that sweeps compare in the runs table:
     ``children_<status>`` counts (``children_finished`` and ``children_failed`` always), and the
     median, 35 % and 65 % (``_median``, ``_p35``, ``_p65``) of each of :data:`PARENT_METRICS` over
-    the FINISHED children that logged it. An infinite T99 (no success) counts as the largest value;
+    the FINISHED children that logged it, and ``qpu_access_time_s_total``, the device time of all
+    children that report one. An infinite T99 (no success) counts as the largest value;
     a percentile that lands on it is logged as NaN, which every store can hold."""
     import numpy as np
 
@@ -87,6 +88,9 @@ def parent_metrics(runs) -> dict[str, float]:
             out.update({f"{name}_median": finite_or_nan(float(med)), f"{name}_p35": finite_or_nan(float(lo)),
                         f"{name}_p65": finite_or_nan(float(hi))})
         out[f"{name}_n"] = float(len(values))
+    access = [r.data.metrics["qpu_access_time_us"] for r in runs if "qpu_access_time_us" in r.data.metrics]
+    if access:  # what the sweep cost on the device (emulated: what it would cost on the QPU it emulates)
+        out["qpu_access_time_s_total"] = float(sum(access)) / 1e6
     return out
 
 

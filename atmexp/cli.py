@@ -1,8 +1,9 @@
 """The ``atmexp`` command: a Hydra app that runs one configured task (``-m`` sweeps).
 
-A job validates its config before any work, opens its MLflow run (a child of the sweep's parent
-run under ``-m``), runs the task ``task.name`` names (:data:`atmexp.tasks.TASKS`) and ends the
-run FINISHED or FAILED. User errors
+A job validates its config before any work, opens the solver of a sampling task (a device
+connects and checks the job against its limits here, so a refused job leaves no run behind), opens
+its MLflow run (a child of the sweep's parent run under ``-m``), runs the task ``task.name`` names
+(:data:`atmexp.tasks.TASKS`), ends the run FINISHED or FAILED and closes the solver. User errors
 (:class:`~atmexp.errors.UserError`) print one line and exit with code 2 in a single run; in a
 sweep they, like any other failure, end that job's run as FAILED and the other jobs go on.
 """
@@ -54,7 +55,39 @@ def run_job(cfg: DictConfig) -> dict | None:
         if done is not None:
             log.info("job already FINISHED as run %s; skipped (+force=true reruns it)", done.info.run_id)
             return dict(done.data.metrics)
-    rec = _open_run(cfg, sweep_dir=sweep_dir, output_dir=output_dir, fingerprint=fp)
+    settings = OmegaConf.to_object(cfg) if error is None else None
+    solver = None
+    if error is None and _samples(cfg.task.name):
+        try:
+            solver = open_solver(settings)
+        except UserError as exc:
+            if not multirun:
+                _exit_user_error(exc)
+            error = exc
+    try:
+        return _run_task(cfg, settings, solver, error, multirun=multirun, sweep_dir=sweep_dir,
+                         output_dir=output_dir, fingerprint=fp)
+    finally:
+        if solver is not None:
+            solver.close()
+
+
+def open_solver(settings):
+    """The job's solver, opened (:meth:`atmexp.solvers.base.Solver.open`)."""
+    from atmexp.solvers.base import SOLVERS
+
+    solver = SOLVERS.get(settings.solver.name)(settings.solver)
+    try:
+        solver.open(embedding=getattr(settings, "embedding", None))
+    except BaseException:
+        solver.close()
+        raise
+    return solver
+
+
+def _run_task(cfg, settings, solver, error, *, multirun, sweep_dir, output_dir, fingerprint) -> dict | None:
+    rec = _open_run(cfg, sweep_dir=sweep_dir, output_dir=output_dir, fingerprint=fingerprint,
+                    device_kind=solver.device_kind if solver is not None else None)
     if error is not None:
         log.error("invalid config: %s", error)
         rec.fail(error)
@@ -62,8 +95,8 @@ def run_job(cfg: DictConfig) -> dict | None:
     try:
         from atmexp.tasks import TASKS
 
-        settings = OmegaConf.to_object(cfg)
-        result = TASKS.get(cfg.task.name)(settings, rec)
+        extra = {"solver": solver} if solver is not None else {}
+        result = TASKS.get(cfg.task.name)(settings, rec, **extra)
         rec.finish()  # waits for the run's queued writes (atmexp.tracking.deferred); raises a failed one
     except KeyboardInterrupt as exc:
         rec.fail(exc, status="KILLED")
@@ -91,7 +124,8 @@ def _finished_in_sweep(sweep_dir: Path | None, fp: str):
     return finished_child(ref, fp) if ref else None
 
 
-def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | None, fingerprint: str):
+def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | None, fingerprint: str,
+              device_kind: str | None = None):
     from atmexp.tracking.deferred import DeferredRecorder
     from atmexp.tracking.names import job_run_name
     from atmexp.tracking.sweep import FINGERPRINT_TAG, read_parent_ref
@@ -103,7 +137,7 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
     tags = {"task": task, FINGERPRINT_TAG: fingerprint,
             "encoding": str(OmegaConf.select(cfg, "encoding.name", default="?"))}
     if _samples(task):
-        tags["device_kind"] = device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
+        tags["device_kind"] = device_kind or device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
     run_name = trk.get("run_name")
     parent = read_parent_ref(sweep_dir) if sweep_dir else None
     if hc is not None:
@@ -144,10 +178,13 @@ def _samples(task: str) -> bool:
 
 
 def device_kind_of(solver: str | None) -> str:
-    """classical | simulated | qpu for a registered solver, else unknown."""
+    """classical | simulated | qpu for a registered solver that opens no device, else unknown (a
+    device's kind is known once it is connected: a QPU or an emulated one)."""
     from atmexp.solvers.base import SOLVERS
 
-    return SOLVERS.get(solver).device_kind if solver in SOLVERS else "unknown"
+    if solver not in SOLVERS or SOLVERS.get(solver).opens_device:
+        return "unknown"
+    return SOLVERS.get(solver).device_kind
 
 
 def _exit_user_error(exc: UserError) -> None:

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -45,11 +47,13 @@ class Cli:
     def __init__(self, tmp: Path):
         self.tmp = tmp
         self.uri = f"sqlite:///{tmp / 'mlflow.db'}"
+        #: Extra environment variables of every command (e.g. a Solver API endpoint and token).
+        self.env: dict[str, str] = {}
 
     def __call__(self, *args: str, multirun: bool = False, timeout: float = 600) -> subprocess.CompletedProcess:
         dirs = [f"hydra.sweep.dir={self.tmp / 'multirun'}"] if multirun else [f"hydra.run.dir={self.tmp / 'run'}"]
         cmd = [sys.executable, "-m", "atmexp", *(["-m"] if multirun else []), f"tracking.uri={self.uri}", *dirs, *args]
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **self.env}
         return subprocess.run(cmd, cwd=self.tmp, capture_output=True, text=True, timeout=timeout, env=env)
 
     def client(self) -> MlflowClient:
@@ -70,3 +74,48 @@ def cli(tmp_path: Path) -> Cli:
 def module_cli(tmp_path_factory) -> Cli:
     """One CLI and store for a module's tests that read the same expensive runs."""
     return Cli(tmp_path_factory.mktemp("cli"))
+
+
+class SapiService:
+    """``python -m atmexp.sapi`` on a free port, in its own process, as a user starts it."""
+
+    def __init__(self, tmp: Path, *args: str, token: str = "test-token"):
+        self.token = token
+        self.log = tmp / f"sapi-{os.getpid()}-{id(self)}.log"
+        cmd = [sys.executable, "-m", "atmexp.sapi", "--port", "0", "--token", token, "--log-level", "warning", *args]
+        with open(self.log, "w") as out:
+            self.proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True)
+        deadline = time.monotonic() + 120
+        while True:
+            text = self.log.read_text()
+            match = re.search(r"at (http://\S+/sapi/v2/)", text)
+            if match:
+                self.endpoint = match.group(1)
+                break
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.stop()
+                raise RuntimeError(f"the Solver API service did not start:\n{text}")
+            time.sleep(0.1)
+
+    def env(self, cache: Path) -> dict[str, str]:
+        """The Ocean environment that points a client at this service."""
+        return {"DWAVE_API_ENDPOINT": self.endpoint, "DWAVE_API_TOKEN": self.token, "DWAVE_CACHE_HOME": str(cache),
+                "DWAVE_CONFIG_FILE": "", "DWAVE_API_SOLVER": "", "DWAVE_PROFILE": ""}
+
+    def stop(self) -> int:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        return self.proc.returncode
+
+
+@pytest.fixture(scope="module")
+def sapi(tmp_path_factory):
+    """One service with every emulated solver for a module's tests."""
+    service = SapiService(tmp_path_factory.mktemp("sapi"))
+    yield service
+    service.stop()

@@ -9,6 +9,7 @@ pegasus_p16   Advantage                   P16
 zephyr_z15    Advantage2                  Z(15,4)
 ============  ==========================  ==========
 
+``device`` is the working graph of the device the solver connects to (``solver=dwave_qpu``).
 Real chips miss some qubits. ``yield_fraction`` keeps that share of qubits (the others are drawn
 with ``seed``), ``faulty_qubits`` removes the listed ones, and a saved solver-properties file (the
 JSON of ``DWaveSampler().properties``: ``qubits``, ``couplers``, ``topology``) gives the working
@@ -42,8 +43,10 @@ TARGETS = {
     "zephyr_z15": ("zephyr", (15, 4), "Advantage2"),
 }
 PROPERTIES_TARGET = "solver_properties"
+#: The working graph of the device the solver opens (``solver=dwave_qpu``), whatever its topology.
+DEVICE_TARGET = "device"
 #: Every value ``embedding.target`` takes.
-TARGET_NAMES: tuple[str, ...] = (*TARGETS, PROPERTIES_TARGET)
+TARGET_NAMES: tuple[str, ...] = (*TARGETS, PROPERTIES_TARGET, DEVICE_TARGET)
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,7 +62,10 @@ class Target:
 
     @property
     def fingerprint(self) -> str:
-        if self.name == PROPERTIES_TARGET:
+        """A named graph by its name and removed qubits; any other (a saved or a device's working
+        graph, which can change under the same name when the chip is recalibrated) by its qubits
+        and couplers."""
+        if self.name not in TARGETS:
             return fingerprint({"nodes": sorted(self.graph.nodes), "edges": sorted(map(sorted, self.graph.edges))})
         return fingerprint({"name": self.name, "removed": list(self.removed)})
 
@@ -116,6 +122,9 @@ def make_target(
     properties_file: str | Path | None = None,
 ) -> Target:
     """The hardware graph ``name`` (or from ``properties_file``), minus missing qubits."""
+    if name == DEVICE_TARGET:
+        raise UserError("embedding.target=device is the working graph of the device a solver opens; "
+                        "it needs solver=dwave_qpu")
     if name == PROPERTIES_TARGET:
         if not properties_file:
             raise UserError("embedding.target=solver_properties needs embedding.properties_file=/path/props.json")

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
+from atmexp.embedding.targets import DEVICE_TARGET
 from atmexp.errors import UserError
 from atmexp.registry import Registry
 
@@ -53,9 +54,17 @@ class Solver:
     device_kind: ClassVar[str] = "classical"
     embedded: ClassVar[bool] = False
     annealer: ClassVar[bool] = False
+    #: Whether :meth:`open` connects to a device whose working graph is the target.
+    opens_device: ClassVar[bool] = False
 
     def __init__(self, cfg) -> None:
         self.cfg = cfg
+        #: The device's working graph, once :meth:`open` connected to one.
+        self.target: "Target | None" = None
+        #: The problem label a device shows for this job's calls.
+        self.label: str | None = None
+        #: Reads one call of the device can take (None: no limit).
+        self.max_reads_per_call: int | None = None
 
     @classmethod
     def check(cls, cfg, root) -> None:
@@ -69,13 +78,35 @@ class Solver:
             raise UserError(f"solver.num_gauges={gauges} must be >= 0")
         if gauges and cfg.num_reads % gauges:
             raise UserError(f"solver.num_gauges={gauges} must divide solver.num_reads={cfg.num_reads}")
+        emb = getattr(root, "embedding", None) if root is not None else None
+        if emb is not None and emb.target == DEVICE_TARGET and not cls.opens_device:
+            raise UserError(f"embedding.target={DEVICE_TARGET} (the device's working graph) needs a solver that "
+                            f"opens a device (solver=dwave_qpu), not solver={cfg.name}")
 
     @classmethod
     def preflight(cls, cfg) -> None:
         """Called before a task that samples does any work (a QPU checks its credentials)."""
 
-    def open(self) -> "Target | None":
-        """Connect, before any work; a real device returns its working graph to embed on."""
+    def open(self, *, embedding=None) -> "Target | None":
+        """Connect, before any work (and before the job's run is opened); a device returns its
+        working graph, the target to embed on (``embedding``: the embedding config, which a device
+        checks against itself). Raises :class:`UserError` for what a user must fix."""
+        return None
+
+    def close(self) -> None:
+        """Release the connection :meth:`open` made (called at the end of every job)."""
+
+    def calls(self) -> list[int]:
+        """Reads of each call this job makes to the device."""
+        gauges = max(1, getattr(self.cfg, "num_gauges", 0))
+        return [self.cfg.num_reads // gauges] * gauges
+
+    def estimate_access_time_us(self, num_qubits: int) -> float | None:
+        """The device's access time for this job's calls by its timing model (None: no model)."""
+        return None
+
+    def user_error(self, exc: BaseException) -> UserError | None:
+        """A failure while sampling as a one-line :class:`UserError` (None: not the user's to fix)."""
         return None
 
     def tags(self) -> dict[str, str]:

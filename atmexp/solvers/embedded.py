@@ -4,8 +4,11 @@
 a real ``DWaveSampler``, or ``MockDWaveSampler`` with simulated annealing substituted. The logical
 model is submitted in SPIN form, as a QPU is programmed; chains are resolved by the chosen
 chain-break method; optional spin-reversal gauges (dwave-preprocessing's
-``SpinReversalTransformComposite``) go between the embedding and the device. The child's raw
-(physical) sample set is kept, so a run can be re-analysed later with another chain-break method.
+``SpinReversalTransformComposite``) go between the embedding and the device, and a gauge's reads
+that one device call cannot hold are split over several calls. The child's raw (physical) sample
+set is kept, so a run can be re-analysed later with another chain-break method, and so is what
+every call to the device reported (timing, problem id and label) with the auto-scaling of the
+problem it was sent (:class:`CallRecorder`).
 """
 
 from __future__ import annotations
@@ -78,10 +81,75 @@ def mock_sa_qpu(target, *, num_sweeps: int, seed: int):
     )
 
 
+class CallRecorder(_PassThrough):
+    """Directly above the device: keeps every call's sample set, to read what the device reported
+    once all calls are resolved (so that calls to a remote device are all submitted before the
+    first answer is awaited), and the auto-scaling of each problem it sent, computed from the
+    device's ``h_range`` and ``j_range`` as a QPU's auto-scaling does
+    (:func:`atmexp.solvers.emulator.programmed_scaling`) unless the device reports its own."""
+
+    def __init__(self, child: dimod.Sampler):
+        super().__init__(child)
+        self._calls: list[tuple[dict, dimod.SampleSet]] = []
+
+    def sample(self, bqm, **parameters):
+        from atmexp.solvers.emulator import programmed_scaling
+
+        call: dict = {"num_reads": int(parameters.get("num_reads", 1))}
+        props = getattr(self.child, "properties", None) or {}
+        if "h_range" in props and "j_range" in props:  # now: a gauge composite changes the model after the call
+            call.update(programmed_scaling(bqm, h_range=props["h_range"], j_range=props["j_range"],
+                                           auto_scale=bool(parameters.get("auto_scale", True))))
+        ss = self.child.sample(bqm, **parameters)
+        self._calls.append((call, ss))
+        return ss
+
+    def calls(self) -> list[dict]:
+        """Per call: ``num_reads``, the device's ``timing``, ``problem_id`` and ``problem_label``
+        where it reported them, ``auto_scale_factor`` and ``c_max_programmed``."""
+        out = []
+        for call, ss in self._calls:
+            ss.resolve()
+            call = dict(call, **{k: ss.info[k] for k in ("timing", "problem_id", "problem_label") if k in ss.info})
+            emu = ss.info.get("emulator")
+            if emu:
+                call.update(auto_scale_factor=float(emu["auto_scale_factor"]),
+                            c_max_programmed=float(emu["c_max_programmed"]))
+            out.append(call)
+        return out
+
+    def emulator_info(self) -> dict | None:
+        """The first call's ``info["emulator"]`` (the in-process emulator's report), if any."""
+        for _, ss in self._calls:
+            if ss.info.get("emulator"):
+                return ss.info["emulator"]
+        return None
+
+
+class _SplitReads(_PassThrough):
+    """Splits a call's ``num_reads`` over the fewest calls of at most ``max_reads`` each, submitted
+    before any is awaited, and concatenates their samples."""
+
+    def __init__(self, child: dimod.Sampler, *, max_reads: int):
+        super().__init__(child)
+        self.max_reads = max_reads
+
+    def sample(self, bqm, *, num_reads: int = 1, **parameters):
+        from atmexp.solvers.dwave_qpu import reads_per_call
+
+        sets = [self.child.sample(bqm, num_reads=r, **parameters) for r in reads_per_call(num_reads, self.max_reads)]
+        return sets[0] if len(sets) == 1 else dimod.concatenate(sets)
+
+
 @dataclass(frozen=True, eq=False)
 class EmbeddedSamples:
+    """Logical samples, the raw physical ones, and what each device call reported
+    (:meth:`CallRecorder.calls`)."""
+
     logical: dimod.SampleSet
     raw: dimod.SampleSet
+    calls: tuple[dict, ...] = ()
+    emulator: dict | None = None
 
 
 def sample_embedded(
@@ -94,16 +162,21 @@ def sample_embedded(
     num_reads: int,
     num_gauges: int = 0,
     gauge_seed: int = 0,
-    **child_parameters,
+    max_reads_per_call: int | None = None,
+    device_parameters: dict | None = None,
 ) -> EmbeddedSamples:
-    """Logical BINARY samples (with ``chain_break_fraction``) and the raw physical ones."""
+    """Logical BINARY samples (with ``chain_break_fraction``), the raw physical ones, and the calls;
+    ``device_parameters`` go to every device call."""
     from dwave.system import FixedEmbeddingComposite
 
     spin = bqm.spin if bqm.vartype is dimod.BINARY else bqm
-    params = dict(child_parameters, num_reads=num_reads)
-    device: dimod.Sampler = child
+    params = dict(device_parameters or {}, num_reads=num_reads)
+    calls = CallRecorder(child)
+    device: dimod.Sampler = calls
+    if max_reads_per_call is not None:
+        device = _SplitReads(device, max_reads=max_reads_per_call)
     if num_gauges:
-        device = _Gauged(child, num_gauges=num_gauges, seed=gauge_seed)
+        device = _Gauged(device, num_gauges=num_gauges, seed=gauge_seed)
         params["num_reads"] = num_reads // num_gauges
     # Above the gauges, so that the raw samples kept are in the problem's own frame.
     recorder = RecordingComposite(device)
@@ -116,7 +189,8 @@ def sample_embedded(
         **params,
     )
     raw = dimod.concatenate(recorder.raw) if len(recorder.raw) > 1 else recorder.raw[0]
-    return EmbeddedSamples(logical=ss.change_vartype(dimod.BINARY), raw=raw)
+    return EmbeddedSamples(logical=ss.change_vartype(dimod.BINARY), raw=raw, calls=tuple(calls.calls()),
+                           emulator=calls.emulator_info())
 
 
 class _Gauged(_PassThrough):

@@ -295,6 +295,23 @@ def _precision(h: np.ndarray, j: np.ndarray, *, sigma_h: float, sigma_j: float) 
     return out
 
 
+def programmed_scaling(bqm: dimod.BinaryQuadraticModel, *, h_range: Sequence[float], j_range: Sequence[float],
+                       auto_scale: bool = True) -> dict[str, float]:
+    """What a QPU programs for ``bqm`` (SPIN form): ``auto_scale_factor`` (1/α of the module
+    docstring; 1 with ``auto_scale`` off) and ``c_max_programmed`` (:func:`_precision`), the values
+    the emulator reports in ``info["emulator"]``, for a device that reports neither.
+
+    >>> bqm = dimod.BinaryQuadraticModel({0: 4.0, 1: 0.5}, {(0, 1): -1.0}, 0.0, "SPIN")
+    >>> programmed_scaling(bqm, h_range=(-2, 2), j_range=(-1, 1))
+    {'auto_scale_factor': 0.5, 'c_max_programmed': 8.0}
+    """
+    spin = bqm if bqm.vartype is dimod.SPIN else bqm.change_vartype(dimod.SPIN, inplace=False)
+    h, (_, _, j), _ = spin.to_numpy_vectors()
+    scale = auto_scale_factor(h, j, h_range=h_range, j_range=j_range) if auto_scale else 1.0
+    c_max = _precision(h * scale, j * scale, sigma_h=0.0, sigma_j=0.0)["c_max_programmed"]
+    return {"auto_scale_factor": float(scale), "c_max_programmed": float(c_max)}
+
+
 def timing_model(
     *,
     num_reads: int,

@@ -209,17 +209,41 @@ def _per_target(qubo: Qubo, embedding: Embedding, target: Target, emb_cfg) -> di
 
 
 def _device_values(samples: Samples) -> dict[str, float]:
-    """Auto-scaling and timing as the device reported them (emulator or QPU)."""
+    """Auto-scaling, timing and calls as an annealer's device reported them (emulator or QPU):
+    ``auto_scale_factor`` and ``c_max_autoscaled`` (the programmed problem's C_max), each timing
+    field as ``<field>_us`` (summed over the calls), and ``qpu_calls``."""
     out: dict[str, float] = {}
-    emu = samples.info.get("emulator") or {}
-    if "auto_scale_factor" in emu:
-        out["auto_scale_factor"] = float(emu["auto_scale_factor"])
-    if "c_max_programmed" in emu:
-        out["c_max_autoscaled"] = float(emu["c_max_programmed"])
+    scaling = samples.info.get("scaling") or {}
+    if "auto_scale_factor" in scaling:
+        out["auto_scale_factor"] = float(scaling["auto_scale_factor"])
+    if "c_max_programmed" in scaling:
+        out["c_max_autoscaled"] = float(scaling["c_max_programmed"])
     for key, value in (samples.info.get("timing") or {}).items():
         if isinstance(value, (int, float)):
             out[f"{key}_us"] = float(value)
+    if "calls" in samples.info:
+        out["qpu_calls"] = float(len(samples.info["calls"]))
     return out
+
+
+#: MLflow keeps a tag value of at most this many characters.
+TAG_LIMIT = 5000
+
+
+def _problem_tags(samples: Samples) -> dict[str, str]:
+    """``problem_ids`` (as many as fit a tag; all of them are in ``calls.json``) and ``problem_label``."""
+    ids = list(samples.info.get("problem_ids") or ())
+    tags: dict[str, str] = {}
+    if ids:
+        text = ",".join(ids)
+        if len(text) > TAG_LIMIT:
+            kept = text[: TAG_LIMIT - 40].rsplit(",", 1)[0]
+            text = f"{kept},… (+{len(ids) - kept.count(',') - 1} more in calls.json)"
+        tags["problem_ids"] = text
+    label = samples.info.get("problem_label")
+    if label:
+        tags["problem_label"] = label if isinstance(label, str) else ",".join(label)
+    return tags
 
 
 def bootstrap_of(cfg) -> Bootstrap:
@@ -248,14 +272,24 @@ def _fmt(v: float | None) -> str:
 
 
 @TASKS.register("pipeline", schema=PipelineConfig, check=check, samples=True)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: "RunRecorder", *, solver=None) -> dict[str, float]:
+    """The task; ``solver``: the job's solver, already opened (the CLI opens it before the run, so
+    that a device that refuses the job leaves no run behind); opened and closed here when not given."""
+    if solver is not None:
+        return _run(cfg, rec, solver)
+    solver = SOLVERS.get(cfg.solver.name)(cfg.solver)
+    try:
+        solver.open(embedding=cfg.embedding)
+        return _run(cfg, rec, solver)
+    finally:
+        solver.close()
+
+
+def _run(cfg, rec: "RunRecorder", solver) -> dict[str, float]:
     timer = StageTimer()
     cache = DiskCache(cfg.cache_dir)
     emb_cfg = cfg.embedding
-    solver = SOLVERS.get(cfg.solver.name)(cfg.solver)
-    rec.set_tags({"device_kind": solver.device_kind, "solver": solver.name})
-    device_target = solver.open()  # before any work: no credentials, no run
-    rec.set_tags(solver.tags())
+    rec.set_tags({"device_kind": solver.device_kind, "solver": solver.name, **solver.tags()})
 
     with timer("instance"):
         instance = make_instance(cfg.instance, cfg.dataset, cache)
@@ -266,21 +300,28 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         qubo, qubo_notes = make_qubo(instance, cfg, cache)
     log.info("QUBO (%s): %d logical qubits (%d ancillas), %d couplers", qubo.encoding.name, qubo.num_logical_qubits,
              qubo.num_ancillas, qubo.num_couplers)
+
+    # Before the exact stage: on a device, a problem that does not fit stops the job at once.
+    with timer("embedding"):
+        target = make_target_for(emb_cfg, solver.target)
+        embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
+    log.info("embedding on %s (%s): %s, %d physical qubits%s", target.name, emb_cfg.strategy, embedding.status,
+             embedding.physical_qubits, " (cached)" if hit else "")
+    if solver.opens_device and not embedding.ok:
+        tries = f"{emb_cfg.tries} tries of {emb_cfg.timeout_s:g} s" if emb_cfg.strategy == "minorminer" else "its one try"
+        raise UserError(f"the problem ({qubo.num_logical_qubits} logical qubits, {qubo.num_couplers} couplers) does "
+                        f"not fit {target.name}'s working graph ({target.graph.number_of_nodes()} qubits): "
+                        f"embedding={emb_cfg.strategy} found no embedding in {tries}")
+    rec.log_json(embedding.to_dict(), "embedding.json")
+
     with timer("exact"):
         reference = make_reference(qubo, cfg.task, cache)
     log.info("exact: %s, total delay %s, reference %s", reference.status, reference.total_delay, reference.label)
     record = common_record(instance, qubo, reference, qubo_notes)
     record.tags.update(device_kind=solver.device_kind, solver=solver.name)
-
-    with timer("embedding"):
-        target = make_target_for(emb_cfg, device_target)
-        embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
-    rec.log_json(embedding.to_dict(), "embedding.json")
     record.tags.update(embedding_status=embedding.status, embedding_cache="hit" if hit else "miss",
                        target=target.name, target_removed_qubits=str(len(target.removed)))
     record.values.update(_embedding_metrics(embedding))
-    log.info("embedding on %s (%s): %s, %d physical qubits%s", target.name, emb_cfg.strategy, embedding.status,
-             embedding.physical_qubits, " (cached)" if hit else "")
 
     chain_strength = None
     if embedding.ok:
@@ -302,6 +343,11 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
         record.tags["sampling"] = "skipped: no embedding"
         log.warning("no embedding found on %s; sampling skipped", target.name)
     else:
+        estimate = solver.estimate_access_time_us(embedding.physical_qubits) if solver.embedded else None
+        if estimate is not None:
+            record.values["qpu_access_time_estimate_us"] = estimate
+            log.info("%s: %d call(s), estimated QPU access time %.3f s", target.name, len(solver.calls()), estimate / 1e6)
+        solver.label = getattr(cfg.solver, "label", None) or f"atmexp run {rec.run_id} ({instance.name})"
         with timer("sampling"):
             samples = sample(solver, qubo.bqm, target=target, chains=embedding.chains, chain_strength=chain_strength,
                              chain_break=emb_cfg.chain_break)
@@ -310,10 +356,12 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             rec.log_json(samples_blob(samples.raw), "raw_samples.json.gz", compress=True)
         if samples.info.get("emulator"):
             rec.log_json(samples.info["emulator"], "emulator.json")
+        if samples.info.get("problem_ids"):
+            rec.log_json(samples.info["calls"], "calls.json")
         with timer("metrics"):
             metrics = evaluate(qubo, reference.energy, samples, bootstrap=bootstrap_of(cfg))
         record.values.update(metrics.values, **_device_values(samples))
-        record.tags.update(metrics.tags)
+        record.tags.update(metrics.tags, **_problem_tags(samples))
     outcome = model_outcome(instance, qubo, reference, samples, getattr(cfg, "model", None))
     record.values.update(outcome.values)
     record.tags.update(outcome.tags)

@@ -1,0 +1,313 @@
+"""Submitted problems: validation, a queue per solver, the emulator's answers, status and cancel.
+
+A problem goes PENDING → IN_PROGRESS → COMPLETED (or FAILED, or CANCELLED while still PENDING),
+as on Leap. Each solver has one worker thread, as a QPU runs one problem at a time; problems for
+different solvers run side by side.
+
+Submission rules (a violation is the job's error item, ``error_code`` 400, as SAPI answers a bad
+job in a batch): the solver exists and its ``graph_id`` is current; ``type`` is ising or qubo; the
+data decode against the solver's qubits and couplers; every parameter is one of the solver's
+``parameters`` and within its property range; and the run fits ``problem_run_duration_range``:
+
+.. math::  (T_a + T_{rt}) \\cdot R + T_{pt} \\le \\max(\\texttt{problem\\_run\\_duration\\_range})
+
+with T_a the annealing time, T_rt and T_pt the readout and programming thermalizations, R the
+reads (the rule the client's ``max_num_reads`` applies).
+
+Seeds: a problem's samples depend only on the service's ``seed``, the problem (solver, type, data,
+parameters) and how many identical problems this service ran before it, so a restarted service
+answers the same sequence of submissions with the same samples, and a repeated submission gets
+fresh reads, as a QPU gives. Couplers submitted with J = 0 are left out of the emulated problem (no
+control error on them), so a problem gets the same dynamics through the service as in-process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import queue
+import threading
+import uuid
+from collections import defaultdict
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from typing import Any
+
+import dimod
+import numpy as np
+
+from atmexp.fingerprint import fingerprint
+from atmexp.sapi.codec import ProblemDataError, QuadraticProblem, decode_problem, encode_answer
+from atmexp.sapi.solvers import PARAMETERS, EmulatedSolver
+
+log = logging.getLogger(__name__)
+
+ONGOING = ("PENDING", "IN_PROGRESS")
+TERMINAL = ("COMPLETED", "FAILED", "CANCELLED")
+
+
+class JobError(Exception):
+    """A job SAPI refuses: its ``error_code`` and ``error_msg``."""
+
+    def __init__(self, code: int, msg: str):
+        super().__init__(msg)
+        self.code, self.msg = code, msg
+
+    def item(self) -> dict:
+        return {"error_code": self.code, "error_msg": self.msg}
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat()
+
+
+@dataclass(eq=False)
+class Problem:
+    id: str
+    solver: EmulatedSolver
+    type: str
+    label: str | None
+    params: dict
+    data: dict
+    seed: int
+    decoded: QuadraticProblem | None
+    submitted_on: str = field(default_factory=_now)
+    status: str = "PENDING"
+    solved_on: str | None = None
+    answer: dict | None = None
+    error: str | None = None
+    messages: list[dict] = field(default_factory=list)
+
+    def status_dict(self, *, answer: bool = False) -> dict:
+        out: dict[str, Any] = {"id": self.id, "type": self.type, "solver": self.solver.identity, "label": self.label,
+                               "status": self.status, "submitted_on": self.submitted_on, "solved_on": self.solved_on}
+        if self.status == "FAILED":
+            out["error_message"] = self.error
+        if answer and self.answer is not None:
+            out["answer"] = self.answer
+        return out
+
+    def info(self) -> dict:
+        return {"id": self.id, "data": self.data, "params": self.params,
+                "metadata": {"solver": self.solver.identity, "type": self.type, "label": self.label,
+                             "status": self.status, "submitted_by": "atmexp-sapi-user",
+                             "submitted_on": self.submitted_on, "solved_on": self.solved_on,
+                             "messages": self.messages},
+                "answer": self.answer}
+
+
+def _number(params: dict, key: str, default: float, lo: float, hi: float, *, integer: bool = False) -> float:
+    value = params.get(key, default)
+    ok_type = isinstance(value, int) if integer else isinstance(value, (int, float))
+    if isinstance(value, bool) or not ok_type:
+        raise JobError(400, f"parameter {key}={value!r} must be {'an integer' if integer else 'a number'}")
+    if not lo <= value <= hi:
+        raise JobError(400, f"parameter {key}={value} is outside its range [{lo}, {hi}]")
+    return value
+
+
+def check_params(solver: EmulatedSolver, params: dict) -> dict:
+    """The run's settings from a job's ``params``, every default filled; :class:`JobError` (400)
+    for an unknown parameter or a value out of the solver's ranges."""
+    props = solver.properties
+    unknown = sorted(set(params) - (set(PARAMETERS) - {"label"}))
+    if unknown:
+        raise JobError(400, f"unknown parameter {unknown[0]!r} for solver {solver.name}; allowed: "
+                            f"{', '.join(sorted(set(PARAMETERS) - {'label'}))}")
+    run = {
+        "num_reads": int(_number(params, "num_reads", 1, *props["num_reads_range"], integer=True)),
+        "annealing_time": float(_number(params, "annealing_time", props["default_annealing_time"],
+                                        *props["annealing_time_range"])),
+        "programming_thermalization": float(_number(params, "programming_thermalization",
+                                                    props["default_programming_thermalization"],
+                                                    *props["programming_thermalization_range"])),
+        "readout_thermalization": float(_number(params, "readout_thermalization",
+                                                props["default_readout_thermalization"],
+                                                *props["readout_thermalization_range"])),
+    }
+    run["answer_mode"] = params.get("answer_mode", "histogram")
+    if run["answer_mode"] not in ("histogram", "raw"):
+        raise JobError(400, f"parameter answer_mode={run['answer_mode']!r} is not allowed; allowed values: histogram, raw")
+    run["auto_scale"] = params.get("auto_scale", True)
+    if not isinstance(run["auto_scale"], bool):
+        raise JobError(400, f"parameter auto_scale={run['auto_scale']!r} must be a boolean")
+    run["max_answers"] = int(_number(params, "max_answers", run["num_reads"], 1, run["num_reads"], integer=True))
+    duration = (run["annealing_time"] + run["readout_thermalization"]) * run["num_reads"] + \
+        run["programming_thermalization"]
+    limit = props["problem_run_duration_range"][1]
+    if duration > limit:
+        raise JobError(400, f"problem run duration {duration:g} us = (annealing_time {run['annealing_time']:g} + "
+                            f"readout_thermalization {run['readout_thermalization']:g}) * num_reads {run['num_reads']} + "
+                            f"programming_thermalization {run['programming_thermalization']:g} exceeds "
+                            f"problem_run_duration_range [0, {limit:g}] us")
+    return run
+
+
+def run_problem(problem: Problem) -> dict:
+    """The emulator's ``qp`` answer to ``problem`` (raises ``ValueError`` for a problem it refuses,
+    e.g. coefficients outside the ranges with ``auto_scale`` off)."""
+    solver, p = problem.solver, problem.decoded
+    run = check_params(solver, problem.params)
+    vartype = dimod.SPIN if problem.type == "ising" else dimod.BINARY
+    index = {int(q): i for i, q in enumerate(p.active.tolist())}
+    keep = p.j != 0.0
+    u = np.array([index[int(q)] for q in p.u[keep]], dtype=np.int64)
+    v = np.array([index[int(q)] for q in p.v[keep]], dtype=np.int64)
+    bqm = dimod.BinaryQuadraticModel.from_numpy_vectors(p.h, (u, v, p.j[keep]), 0.0, vartype,
+                                                        variable_order=p.active.tolist())
+    ss = solver.sampler.sample(bqm, num_reads=run["num_reads"], annealing_time=run["annealing_time"],
+                               seed=problem.seed, auto_scale=run["auto_scale"], answer_mode=run["answer_mode"])
+    cols = [ss.variables.index(q) for q in p.active.tolist()]
+    rows = slice(0, run["max_answers"])
+    timing = solver.timing(num_reads=run["num_reads"], annealing_time=run["annealing_time"], num_active=len(p.active),
+                           programming_thermalization=run["programming_thermalization"],
+                           readout_thermalization=run["readout_thermalization"])
+    return encode_answer(solutions=ss.record.sample[rows][:, cols], active=p.active,
+                         energies=ss.record.energy[rows], num_occurrences=ss.record.num_occurrences[rows],
+                         num_variables=solver.num_qubits, timing=timing)
+
+
+class ProblemStore:
+    """Every problem this service was given, and one worker per solver that runs them in turn."""
+
+    def __init__(self, solvers: list[EmulatedSolver], *, seed: int = 0):
+        self.solvers = {s.name: s for s in solvers}
+        self.seed = seed
+        self._problems: dict[str, Problem] = {}
+        self._repeats: dict[str, int] = defaultdict(int)
+        self._lock = threading.Condition()
+        self._queues = {name: queue.Queue() for name in self.solvers}
+        self._closing = threading.Event()
+        self._workers = [threading.Thread(target=self._work, args=(name,), name=f"sapi-{name}", daemon=True)
+                         for name in self.solvers]
+        for w in self._workers:
+            w.start()
+
+    # --------------------------------------------------------------------------- submission
+    def submit(self, job: Any) -> dict:
+        """A job's initial status, or its error item."""
+        try:
+            problem = self._accept(job)
+        except JobError as exc:
+            return exc.item()
+        with self._lock:
+            self._problems[problem.id] = problem
+        self._queues[problem.solver.name].put(problem)
+        log.info("problem %s for %s: %s reads, label %r", problem.id, problem.solver.name,
+                 problem.params.get("num_reads", 1), problem.label)
+        return problem.status_dict()
+
+    def _accept(self, job: Any) -> Problem:
+        if not isinstance(job, dict):
+            raise JobError(400, "a job must be a JSON object with solver, data, type and params")
+        ident = job.get("solver")
+        name = ident.get("name") if isinstance(ident, dict) else ident
+        solver = self.solvers.get(name)
+        if solver is None:
+            raise JobError(404, f"solver {name!r} not found; available: {', '.join(self.solvers)}")
+        graph_id = (ident.get("version") or {}).get("graph_id") if isinstance(ident, dict) else None
+        if graph_id is not None and graph_id != solver.identity["version"]["graph_id"]:
+            raise JobError(404, f"solver {name!r} with graph_id {graph_id!r} not found; its current graph_id is "
+                                f"{solver.identity['version']['graph_id']!r} (the working graph changed)")
+        ptype = job.get("type")
+        if ptype not in ("ising", "qubo"):
+            raise JobError(400, f"problem type {ptype!r} is not supported by {name}; allowed values: ising, qubo")
+        params = job.get("params") or {}
+        if not isinstance(params, dict):
+            raise JobError(400, "params must be a JSON object")
+        check_params(solver, params)
+        data = job.get("data") or {}
+        try:
+            decoded = decode_problem(data, qubits=solver.qubits, couplers=solver.couplers)
+        except ProblemDataError as exc:
+            raise JobError(400, str(exc)) from None
+        content = fingerprint({"solver": solver.identity, "type": ptype, "params": params,
+                               "lin": data.get("lin"), "quad": data.get("quad")})
+        with self._lock:
+            repeat = self._repeats[content]
+            self._repeats[content] += 1
+        digest = hashlib.sha256(f"{self.seed}:{content}:{repeat}".encode()).digest()
+        return Problem(id=str(uuid.uuid4()), solver=solver, type=ptype, label=job.get("label"), params=params,
+                       data=data, seed=int.from_bytes(digest[:16], "little"), decoded=decoded)
+
+    # --------------------------------------------------------------------------- the workers
+    def _work(self, name: str) -> None:
+        q = self._queues[name]
+        while not self._closing.is_set():
+            try:
+                problem = q.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            with self._lock:
+                if problem.status != "PENDING":
+                    continue  # cancelled while queued
+                problem.status = "IN_PROGRESS"
+                self._lock.notify_all()
+            try:
+                answer, error = run_problem(problem), None
+            except ValueError as exc:  # what the emulator refuses, as a QPU fails the problem
+                answer, error = None, str(exc)
+            except Exception as exc:  # noqa: BLE001  (reported as the problem's failure)
+                log.exception("problem %s failed", problem.id)
+                answer, error = None, f"internal error: {type(exc).__name__}: {exc}"
+            with self._lock:
+                problem.solved_on = _now()
+                problem.decoded = None
+                if error is None:
+                    problem.status, problem.answer = "COMPLETED", answer
+                else:
+                    problem.status, problem.error = "FAILED", error
+                    problem.messages.append({"timestamp": problem.solved_on, "message": error, "severity": "ERROR"})
+                self._lock.notify_all()
+            log.info("problem %s %s", problem.id, problem.status)
+
+    def load(self, name: str) -> float:
+        """The solver's queue, as SAPI's ``avg_load``: queued problems over queued plus one."""
+        n = self._queues[name].qsize()
+        return n / (n + 1)
+
+    def close(self) -> None:
+        self._closing.set()
+        with self._lock:
+            self._lock.notify_all()
+
+    # --------------------------------------------------------------------------- queries
+    def get(self, problem_id: str) -> Problem | None:
+        with self._lock:
+            return self._problems.get(problem_id)
+
+    def wait(self, ids: list[str], timeout: float) -> None:
+        """Until one of ``ids`` is finished (or unknown), ``timeout`` s pass, or the service stops:
+        SAPI's long polling."""
+        import time
+
+        deadline = time.monotonic() + max(0.0, timeout)
+        with self._lock:
+            while not self._closing.is_set():
+                problems = [self._problems.get(i) for i in ids]
+                if any(p is None or p.status in TERMINAL for p in problems):
+                    return
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return
+                self._lock.wait(timeout=min(left, 0.5))
+
+    def search(self, *, label: str | None, status: str | None, solver: str | None, max_results: int) -> list[Problem]:
+        with self._lock:
+            found = [p for p in reversed(list(self._problems.values()))
+                     if (label is None or p.label == label) and (status is None or p.status == status)
+                     and (solver is None or p.solver.name == solver)]
+        return found[:max_results]
+
+    def cancel(self, problem_id: str) -> dict:
+        with self._lock:
+            problem = self._problems.get(problem_id)
+            if problem is None:
+                return {"error_code": 404, "error_msg": f"problem {problem_id!r} not found"}
+            if problem.status == "PENDING":
+                problem.status, problem.solved_on = "CANCELLED", _now()
+                self._lock.notify_all()
+                return problem.status_dict()
+            if problem.status == "IN_PROGRESS":
+                return {"error_code": 409, "error_msg": "Problem is in progress and cannot be cancelled."}
+            return {"error_code": 409, "error_msg": "Problem has been finished."}
