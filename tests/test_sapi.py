@@ -190,7 +190,7 @@ def test_cancel_a_queued_problem_and_find_problems_by_label(sapi):
     with Client(endpoint=sapi.endpoint, token=sapi.token) as client:
         solver = client.get_solver(name="emulated_Advantage2")
         h = {q: 0.01 for q in solver.nodes}
-        first = solver.sample_ising(h, {}, num_reads=5000, label="long one")
+        first = solver.sample_ising(h, {}, num_reads=2000, label="long one")
         second = solver.sample_ising({min(solver.nodes): 1.0}, {}, num_reads=10, label="to cancel")
         second.wait_id()
         second.cancel()
