@@ -166,6 +166,8 @@ def test_recalibrated_chip_gets_a_new_embedding(sapi, tmp_path):
     full, recal = _run(cli, "full"), _run(cli, "recalibrated")
     assert full.data.tags["qpu_graph_id"] != recal.data.tags["qpu_graph_id"]
     assert recal.data.tags["embedding_cache"] == "miss" and recal.info.status == "FINISHED"
+    assert full.data.tags["target_removed_qubits"] == "0"
+    assert recal.data.tags["target_removed_qubits"] == str(2048 - len(small_qubits))
     used = {q for chain in _artifact(cli, recal, "embedding.json")["chains"].values() for q in chain}
     assert used <= set(small_qubits)
 
@@ -225,7 +227,10 @@ def _one_line_error(res, *needles):
     ({}, ["solver.num_reads=20000", "solver.split_reads=false"],
      ["solver.num_reads=20000 exceeds emulated_DW_2000Q_C16's limit of 10000 reads per call"]),
     ({}, ["solver.anneal_time_us=2500"], ["solver.anneal_time_us=2500", "annealing_time_range [1, 2000]"]),
-], ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time"])
+    # (2000 + 0) · R + 1000 <= 10^6 holds for R <= 499
+    ({}, ["solver.anneal_time_us=2000", "solver.num_reads=1000", "solver.split_reads=false"],
+     ["limit of 499 reads per call", "<= 1e+06 us"]),
+], ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time", "run_duration"])
 def test_preflight_failures_exit_2_before_any_run(fcli, env, args, needles):
     if env.get("DWAVE_API_ENDPOINT") == "closed":
         env = {"DWAVE_API_ENDPOINT": f"http://127.0.0.1:{_closed_port()}/sapi/v2/"}
@@ -286,6 +291,19 @@ def test_every_job_closes_its_sampler(sapi, tmp_path, monkeypatch, compose_cfg):
     while threading.active_count() > before + 2 and time.monotonic() < deadline:  # the run writer may linger
         time.sleep(0.1)
     assert threading.active_count() <= before + 2
+    # a job refused while connecting closes the client DWaveSampler had already started
+    from atmexp.cli import open_solver
+    from atmexp.errors import UserError
+    from omegaconf import OmegaConf
+
+    monkeypatch.setenv("DWAVE_API_TOKEN", "wrong")
+    settings = OmegaConf.to_object(compose_cfg(["solver=dwave_qpu"]))
+    after_jobs = threading.active_count()
+    for _ in range(3):
+        with pytest.raises(UserError, match="refused the token"):
+            open_solver(settings)
+    time.sleep(0.5)
+    assert threading.active_count() <= after_jobs
 
 
 # ------------------------------------------------------------------------------------ the pieces

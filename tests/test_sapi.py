@@ -181,6 +181,24 @@ def test_wrong_token_is_refused_as_leap_refuses_it(sapi):
             client.get_solvers()
 
 
+def test_one_job_gets_one_status_and_an_unknown_id_is_404(sapi, c16):
+    """A POST of one job (not a list) gets one status object, as the client's api.Problems.submit_problem
+    expects; a poll naming an unknown problem is HTTP 404."""
+    from dwave.cloud.api import Problems
+    from dwave.cloud.api.models import ProblemData
+    from dwave.cloud.coders import encode_problem_as_qp
+
+    u, v = c16.couplers[0]
+    data = encode_problem_as_qp(_client_solver(c16), {u: 1.0}, {(u, v): -0.5})
+    with Problems(endpoint=sapi.endpoint, token=sapi.token) as api:
+        status = api.submit_problem(data=ProblemData.model_validate(data), params={"num_reads": 5},
+                                    solver=_client_solver(c16).identity, type="ising", label="single")
+        assert status.label == "single" and status.status in ("PENDING", "IN_PROGRESS", "COMPLETED")
+    r = requests.get(sapi.endpoint + "problems/", params={"id": "no-such-problem", "timeout": 5},
+                     headers={"X-Auth-Token": sapi.token}, timeout=10)
+    assert r.status_code == 404 and "no-such-problem" in r.json()["error_msg"]
+
+
 def test_cancel_a_queued_problem_and_find_problems_by_label(sapi):
     """Two problems for one solver run one after the other: the second, cancelled while the first
     runs, ends CANCELLED; a label finds its problem in the service's problem list."""

@@ -17,7 +17,7 @@ import signal
 import socket
 import sys
 
-from atmexp.sapi.solvers import MODELS
+from atmexp.sapi.solvers import MODELS, SOLVER_FIELDS
 
 
 def _setting(text: str) -> tuple[str, object]:
@@ -44,7 +44,8 @@ def parser() -> argparse.ArgumentParser:
                    help="share of each chip's qubits that work, e.g. 0.99 (default: all)")
     p.add_argument("--yield-seed", type=int, default=0, help="which qubits --yield removes (default 0)")
     p.add_argument("--set", dest="settings", type=_setting, action="append", default=[], metavar="KEY=VALUE",
-                   help="an emulator setting (a field of atmexp.solvers.emulator.EmulatorSettings), repeatable")
+                   help="an emulator setting (a field of atmexp.solvers.emulator.EmulatorSettings but the ranges "
+                        "and timing, which are each solver's own), repeatable")
     p.add_argument("--log-level", default="info", choices=("debug", "info", "warning", "error"))
     return p
 
@@ -76,6 +77,10 @@ def main(argv: list[str] | None = None) -> int:
         from atmexp.sapi.solvers import make_solvers
         from atmexp.solvers.emulator import EmulatorSettings
 
+        fixed = sorted(set(settings) & SOLVER_FIELDS)
+        if fixed:
+            raise ValueError(f"--set {fixed[0]}: each solver takes its ranges and timing from the device it "
+                             f"emulates ({', '.join(sorted(SOLVER_FIELDS))}); set another field")
         EmulatorSettings(**settings)  # a bad --set fails here, with the field's name
         solvers = make_solvers(targets, settings=settings, seed=args.seed, yield_fraction=args.yield_fraction,
                                yield_seed=args.yield_seed)

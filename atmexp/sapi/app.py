@@ -5,8 +5,9 @@ Under ``/sapi/v2/`` (the endpoint to give the client):
 =======  ==============================  ====================================================
 GET      ``solvers/remote/``             solver descriptions (``?filter=all,-status`` / ``none,+identity``)
 GET      ``solvers/remote/{name}``       one solver's description
-POST     ``problems/``                   submit a list of jobs (body JSON, may be deflate-compressed)
-GET      ``problems/?id=a,b&timeout=s``  statuses, waiting up to ``timeout`` s for one to finish
+POST     ``problems/``                   submit a list of jobs, or one (body JSON, may be deflate-compressed)
+GET      ``problems/?id=a,b&timeout=s``  statuses, waiting up to ``timeout`` s for one to finish (404
+                                         for an unknown id)
 GET      ``problems/?label=…``           the problems with that label (``status``, ``solver``,
                                          ``max_results`` filter too)
 DELETE   ``problems/``                   cancel a JSON list of problem ids
@@ -25,8 +26,10 @@ working graph at once.
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import hmac
+import time
 import zlib
 from typing import Any, Callable
 
@@ -135,6 +138,15 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
             return _error(404, f"Solver {name!r} not found; available: {', '.join(by_name)}")
         return cached(request, describe(solver, filter), "solver-definition")
 
+    async def long_poll(ids: list[str], timeout: float | None) -> None:
+        """SAPI's long polling: until one of ``ids`` finishes or ``timeout`` s pass; awaited, so
+        that waiting polls hold no worker thread."""
+        if not timeout or not ids:
+            return
+        deadline = time.monotonic() + min(float(timeout), MAX_LONG_POLL_S)
+        while not store.finished(ids) and time.monotonic() < deadline:
+            await asyncio.sleep(0.02)
+
     @app.post(PREFIX + "/problems/")
     @app.post(PREFIX + "/problems")
     async def submit(request: Request):
@@ -143,30 +155,32 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
             try:
                 body = zlib.decompress(body)
             except zlib.error:
-                body = zlib.decompress(body, -zlib.MAX_WBITS)
+                try:
+                    body = zlib.decompress(body, -zlib.MAX_WBITS)
+                except zlib.error as exc:
+                    return _error(400, f"request body is not deflate-compressed as its Content-Encoding says: {exc}")
         try:
             jobs = orjson.loads(body)
         except orjson.JSONDecodeError as exc:
             return _error(400, f"request body is not JSON: {exc}")
+        if isinstance(jobs, dict):  # one job: its status alone, as SAPI answers
+            return _json(store.submit(jobs), "problems")
         if not isinstance(jobs, list):
-            jobs = [jobs]
+            return _error(400, "request body must be a job or a list of jobs")
         return _json([store.submit(job) for job in jobs], "problems")
 
     @app.get(PREFIX + "/problems/")
     @app.get(PREFIX + "/problems")
-    def statuses(id: str | None = None, timeout: float | None = None, label: str | None = None,  # noqa: A002
-                 status: str | None = None, solver: str | None = None, max_results: int = 1000):
+    async def statuses(id: str | None = None, timeout: float | None = None, label: str | None = None,  # noqa: A002
+                       status: str | None = None, solver: str | None = None, max_results: int = 1000):
         if id is None:
-            found = store.search(label=label, status=status, solver=solver, max_results=max_results)
-            return _json([p.status_dict() for p in found], "problems")
+            return _json(store.search(label=label, status=status, solver=solver, max_results=max_results), "problems")
         ids = [i for i in id.split(",") if i]
-        if timeout:
-            store.wait(ids, min(float(timeout), MAX_LONG_POLL_S))
-        out = []
-        for i in ids:
-            p = store.get(i)
-            out.append(p.status_dict() if p else {"error_code": 404, "error_msg": f"problem {i!r} not found"})
-        return _json(out, "problems")
+        unknown = [i for i in ids if store.view(i) is None]
+        if unknown:  # the client fails the whole poll on an error, as for any failed request
+            return _error(404, f"problem {unknown[0]!r} not found")
+        await long_poll(ids, timeout)
+        return _json([store.view(i) for i in ids], "problems")
 
     @app.delete(PREFIX + "/problems/")
     @app.delete(PREFIX + "/problems")
@@ -175,19 +189,19 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
             ids = orjson.loads(await request.body())
         except orjson.JSONDecodeError as exc:
             return _error(400, f"request body is not a JSON list of problem ids: {exc}")
+        if not isinstance(ids, list):
+            return _error(400, "request body must be a JSON list of problem ids")
         return _json([store.cancel(str(i)) for i in ids], "problems")
 
-    def _problem(problem_id: str):
-        p = store.get(problem_id)
-        return p, (_error(404, f"problem {problem_id!r} not found") if p is None else None)
+    def _missing(problem_id: str) -> Response:
+        return _error(404, f"problem {problem_id!r} not found")
 
     @app.get(PREFIX + "/problems/{problem_id}/")
     @app.get(PREFIX + "/problems/{problem_id}")
-    def get_problem(problem_id: str, timeout: float | None = None):
-        if timeout:
-            store.wait([problem_id], min(float(timeout), MAX_LONG_POLL_S))
-        p, err = _problem(problem_id)
-        return err or _json(p.status_dict(answer=True), "problem")
+    async def get_problem(problem_id: str, timeout: float | None = None):
+        await long_poll([problem_id], timeout)
+        view = store.view(problem_id, "answer")
+        return _missing(problem_id) if view is None else _json(view, "problem")
 
     @app.delete(PREFIX + "/problems/{problem_id}/")
     @app.delete(PREFIX + "/problems/{problem_id}")
@@ -200,24 +214,25 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
     @app.get(PREFIX + "/problems/{problem_id}/answer/")
     @app.get(PREFIX + "/problems/{problem_id}/answer")
     def get_answer(problem_id: str):
-        p, err = _problem(problem_id)
-        if err:
-            return err
-        if p.answer is None:
-            return _error(404, f"problem {problem_id!r} has no answer (status {p.status})")
-        return _json({"answer": p.answer}, "problem-answer")
+        view = store.view(problem_id, "status")
+        if view is None:
+            return _missing(problem_id)
+        answer = store.view(problem_id, "answer_only")
+        if answer is None:
+            return _error(404, f"problem {problem_id!r} has no answer (status {view['status']})")
+        return _json({"answer": answer}, "problem-answer")
 
     @app.get(PREFIX + "/problems/{problem_id}/info/")
     @app.get(PREFIX + "/problems/{problem_id}/info")
     def get_info(problem_id: str):
-        p, err = _problem(problem_id)
-        return err or _json(p.info(), "problem-data")
+        view = store.view(problem_id, "info")
+        return _missing(problem_id) if view is None else _json(view, "problem-data")
 
     @app.get(PREFIX + "/problems/{problem_id}/messages/")
     @app.get(PREFIX + "/problems/{problem_id}/messages")
     def get_messages(problem_id: str):
-        p, err = _problem(problem_id)
-        return err or _json(p.messages, "problem-message")
+        view = store.view(problem_id, "messages")
+        return _missing(problem_id) if view is None else _json(view, "problem-message")
 
     @app.api_route(PREFIX + "/{path:path}", methods=["GET", "POST", "PUT", "DELETE", "PATCH"])
     def not_found(path: str):

@@ -250,14 +250,16 @@ class ProblemStore:
             except Exception as exc:  # noqa: BLE001  (reported as the problem's failure)
                 log.exception("problem %s failed", problem.id)
                 answer, error = None, f"internal error: {type(exc).__name__}: {exc}"
-            with self._lock:
+            with self._lock:  # the status last: a reader never sees COMPLETED or FAILED without its answer or error
                 problem.solved_on = _now()
                 problem.decoded = None
                 if error is None:
-                    problem.status, problem.answer = "COMPLETED", answer
+                    problem.answer = answer
+                    problem.status = "COMPLETED"
                 else:
-                    problem.status, problem.error = "FAILED", error
+                    problem.error = error
                     problem.messages.append({"timestamp": problem.solved_on, "message": error, "severity": "ERROR"})
+                    problem.status = "FAILED"
                 self._lock.notify_all()
             log.info("problem %s %s", problem.id, problem.status)
 
@@ -272,29 +274,31 @@ class ProblemStore:
             self._lock.notify_all()
 
     # --------------------------------------------------------------------------- queries
-    def get(self, problem_id: str) -> Problem | None:
+    # Every view of a problem is built under the lock, so that it is consistent with itself.
+    def view(self, problem_id: str, what: str = "status") -> Any:
+        """A problem's ``status`` (``status_dict``), ``answer`` (status with the answer),
+        ``info`` or ``messages``; None for an unknown id."""
         with self._lock:
-            return self._problems.get(problem_id)
+            p = self._problems.get(problem_id)
+            if p is None:
+                return None
+            if what == "info":
+                return p.info()
+            if what == "messages":
+                return list(p.messages)
+            if what == "answer_only":
+                return p.answer
+            return p.status_dict(answer=what == "answer")
 
-    def wait(self, ids: list[str], timeout: float) -> None:
-        """Until one of ``ids`` is finished (or unknown), ``timeout`` s pass, or the service stops:
-        SAPI's long polling."""
-        import time
-
-        deadline = time.monotonic() + max(0.0, timeout)
+    def finished(self, ids: list[str]) -> bool:
+        """Whether one of ``ids`` is finished or unknown, or the service stops (long polling ends)."""
         with self._lock:
-            while not self._closing.is_set():
-                problems = [self._problems.get(i) for i in ids]
-                if any(p is None or p.status in TERMINAL for p in problems):
-                    return
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    return
-                self._lock.wait(timeout=min(left, 0.5))
+            return self._closing.is_set() or any(
+                self._problems.get(i) is None or self._problems[i].status in TERMINAL for i in ids)
 
-    def search(self, *, label: str | None, status: str | None, solver: str | None, max_results: int) -> list[Problem]:
+    def search(self, *, label: str | None, status: str | None, solver: str | None, max_results: int) -> list[dict]:
         with self._lock:
-            found = [p for p in reversed(list(self._problems.values()))
+            found = [p.status_dict() for p in reversed(list(self._problems.values()))
                      if (label is None or p.label == label) and (status is None or p.status == status)
                      and (solver is None or p.solver.name == solver)]
         return found[:max_results]

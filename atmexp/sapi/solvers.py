@@ -40,6 +40,11 @@ from atmexp.solvers.emulator import (
     timing_model,
 )
 
+#: Emulator settings each solver takes from the device it emulates, not from the service's options
+#: (``readout_time_us``: an answer's readout follows the solver's timing data).
+SOLVER_FIELDS = frozenset({"h_range", "j_range", "programming_time_us", "programming_thermalization_us",
+                           "delay_between_reads_us", "readout_thermalization_us", "readout_time_us"})
+
 #: The parameters a submitted problem may carry (besides ``x_``-prefixed ones, which are refused).
 PARAMETERS = {
     "num_reads": "Number of reads (anneals), within num_reads_range.",

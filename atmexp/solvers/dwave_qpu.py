@@ -52,6 +52,8 @@ HOW_TO = (
     "or set DWAVE_API_TOKEN; or use solver=qpu_emulator offline"
 )
 ANSWER_MODES = ("histogram", "raw")
+#: Seconds an answer may take to start arriving (the client's long polls wait 30 s).
+READ_TIMEOUT_S = 60.0
 
 
 @dataclass
@@ -60,8 +62,9 @@ class DWaveQpuConfig(EmbeddedSolverConfig):
     dwave-cloud-client profile; ``split_reads``: split reads over several calls where one call
     cannot hold them; ``answer_mode``, ``auto_scale``: the QPU parameters; ``label``: the problem
     label (null: ``atmexp run <run id>``); ``connect_timeout_s`` and ``connect_retries``: how long
-    an unreachable endpoint is tried (unless the Ocean configuration sets ``request_timeout`` or
-    ``http_retry_connect``)."""
+    an unreachable endpoint is tried, and how often a request that got no answer in 60 s is retried
+    (unless the Ocean configuration sets ``request_timeout``, ``http_retry_connect`` or
+    ``http_retry_read``)."""
 
     name: str = "dwave_qpu"
     num_reads: int = 10000
@@ -128,7 +131,7 @@ def reads_per_call(total: int, limit: int) -> list[int]:
 @SOLVERS.register("dwave_qpu")
 class DWaveQpu(Solver):
     Config = DWaveQpuConfig
-    device_kind = "qpu"
+    device_kind = "unknown"  # until connected: "qpu", or "simulated" for an emulated solver
     embedded = True
     annealer = True
     opens_device = True
@@ -167,10 +170,11 @@ class DWaveQpu(Solver):
         opts: dict = {}
         if self.cfg.profile:
             opts["profile"] = self.cfg.profile
-        if ocean.get("request_timeout") is None:
-            opts["request_timeout"] = (float(self.cfg.connect_timeout_s), 120.0)
-        if ocean.get("http_retry_connect") is None:
-            opts["http_retry_connect"] = int(self.cfg.connect_retries)
+        if ocean.get("request_timeout") is None:  # read: above the client's 30 s long polls
+            opts["request_timeout"] = (float(self.cfg.connect_timeout_s), READ_TIMEOUT_S)
+        for key in ("http_retry_connect", "http_retry_read"):
+            if ocean.get(key) is None:
+                opts[key] = int(self.cfg.connect_retries)
         if self.cfg.qpu_solver:
             opts["solver"] = {"name": self.cfg.qpu_solver}
         elif not ocean.get("solver") and target in TARGETS:
@@ -193,11 +197,7 @@ class DWaveQpu(Solver):
 
     def open(self, *, embedding=None):
         """Connect, check the topology and the limits, and return the solver's working graph."""
-        from dwave.cloud.exceptions import SolverAuthenticationError, SolverNotFoundError
-        from dwave.cloud.api.exceptions import RequestError, ResourceAuthenticationError
-        from requests.exceptions import RequestException
-
-        from atmexp.embedding.targets import Target
+        from atmexp.embedding.targets import TARGETS, Target
 
         ocean = check_credentials(self.cfg.profile)
         # the client logs every solver it sees at INFO; atmexp says what matters itself
@@ -205,32 +205,12 @@ class DWaveQpu(Solver):
         target = getattr(embedding, "target", "device")
         opts = self._client_options(ocean, target)
         self.endpoint = ocean.get("endpoint") or "Leap's default endpoint"
-        try:
-            from dwave.system import DWaveSampler
-
-            with _quiet("urllib3.connectionpool"):  # its retry warnings; the error below says it once
-                self.device = DWaveSampler(**opts)
-        except (SolverAuthenticationError, ResourceAuthenticationError):
-            raise UserError(f"the Solver API at {self.endpoint} refused the token (HTTP 401): check the token of "
-                            "your dwave config (`dwave config inspect`) or DWAVE_API_TOKEN") from None
-        except SolverNotFoundError:
-            wanted = (f"solver.qpu_solver={self.cfg.qpu_solver!r}" if self.cfg.qpu_solver else
-                      f"a QPU solver for embedding.target={target}" if "solver" in opts else "a QPU solver")
-            raise UserError(f"no {wanted} at {self.endpoint}; {self._available(opts)}") from None
-        except RequestError as exc:
-            if exc.error_code is None:
-                raise UserError(f"cannot reach the Solver API at {self.endpoint}: {_reason(exc)}") from None
-            raise UserError(f"{self.endpoint} answered HTTP {exc.error_code} ({exc.error_msg or exc}) where the "
-                            "Solver API lists its solvers: is it a Solver API endpoint? (DWAVE_API_ENDPOINT or the "
-                            "endpoint of your dwave config; the local service's ends in /sapi/v2/)") from None
-        except RequestException as exc:
-            raise UserError(f"cannot reach the Solver API at {self.endpoint}: {_reason(exc)}") from None
+        self._connect(opts, target)
+        self.endpoint = str(self.device.client.config.endpoint)
         props = self.device.properties
         self.device_kind = device_kind_of(props)
         family, shape = _topology(props)
-        if target not in ("device", None):
-            from atmexp.embedding.targets import TARGETS
-
+        if target in TARGETS:
             want = TARGETS[target][:2]
             if (want[0], tuple(want[1])) != (family, shape):
                 match = _target_matching(family, shape)
@@ -240,10 +220,41 @@ class DWaveQpu(Solver):
                     f"embedding.target={match or 'device'}")
         self._check_limits(props)
         graph = self.device.to_networkx_graph()
-        self.target = Target(self.device.solver.name, family, shape, graph,
+        self.target = Target(self.device.solver.name, family, shape, graph, removed=_missing_qubits(family, shape, graph),
                              source=f"D-Wave solver {self.device.solver.name} (graph_id "
                                     f"{self.device.solver.graph_id}) at {self.endpoint}")
         return self.target
+
+    def _connect(self, opts: dict, target: str) -> None:
+        """``self.device``: a DWaveSampler, or a one-line :class:`UserError` for what a user must fix.
+        Its client (about 16 threads) exists before the solver is chosen, so a failure closes it."""
+        from dwave.cloud.api.exceptions import RequestError, ResourceAuthenticationError
+        from dwave.cloud.exceptions import SolverAuthenticationError, SolverNotFoundError
+        from dwave.system import DWaveSampler
+        from requests.exceptions import RequestException
+
+        sampler = DWaveSampler.__new__(DWaveSampler)
+        try:
+            with _quiet("urllib3.connectionpool"):  # its retry warnings; the error below says it once
+                sampler.__init__(**opts)
+        except BaseException as exc:
+            if getattr(sampler, "client", None) is not None:
+                sampler.client.close()
+            if isinstance(exc, (SolverAuthenticationError, ResourceAuthenticationError)):
+                raise UserError(f"the Solver API at {self.endpoint} refused the token (HTTP 401): check the token "
+                                "of your dwave config (`dwave config inspect`) or DWAVE_API_TOKEN") from None
+            if isinstance(exc, SolverNotFoundError):
+                wanted = (f"solver.qpu_solver={self.cfg.qpu_solver!r}" if self.cfg.qpu_solver else
+                          f"a QPU solver for embedding.target={target}" if "solver" in opts else "a QPU solver")
+                raise UserError(f"no {wanted} at {self.endpoint}; {self._available(opts)}") from None
+            if isinstance(exc, RequestError) and exc.error_code is not None:
+                raise UserError(f"{self.endpoint} answered HTTP {exc.error_code} ({exc.error_msg or exc}) where the "
+                                "Solver API lists its solvers: is it a Solver API endpoint? (DWAVE_API_ENDPOINT or "
+                                "the endpoint of your dwave config; the local service's ends in /sapi/v2/)") from None
+            if isinstance(exc, RequestException):
+                raise UserError(f"cannot reach the Solver API at {self.endpoint}: {_reason(exc)}") from None
+            raise
+        self.device = sampler
 
     def _check_limits(self, props: dict) -> None:
         name, cfg = self.device.solver.name, self.cfg
@@ -298,8 +309,13 @@ class DWaveQpu(Solver):
         if self.device is None or "problem_timing_data" not in self.device.properties:
             return None
         solver = self.device.solver
-        return float(sum(solver.estimate_qpu_access_time(num_qubits, num_reads=r, annealing_time=self.cfg.anneal_time_us)
-                         for r in self.calls()))
+        try:
+            return float(sum(solver.estimate_qpu_access_time(num_qubits, num_reads=r,
+                                                             annealing_time=self.cfg.anneal_time_us)
+                             for r in self.calls()))
+        except (KeyError, ValueError) as exc:  # a timing model this client does not know: no estimate
+            logging.getLogger(__name__).warning("no QPU access time estimate for %s: %s", solver.name, exc)
+            return None
 
     def user_error(self, exc: BaseException) -> UserError | None:
         """What a failure while sampling means to the user, in one line (None: a bug)."""
@@ -336,6 +352,18 @@ def _quiet(logger: str):
         yield
     finally:
         log.setLevel(level)
+
+
+def _missing_qubits(family: str, shape: tuple[int, ...], graph) -> tuple[int, ...]:
+    """The qubits of the full graph of this topology that the working graph lacks (a chip's
+    missing qubits; empty for an unknown topology)."""
+    import dwave_networkx as dnx
+
+    full = {"chimera": lambda: dnx.chimera_graph(*shape), "pegasus": lambda: dnx.pegasus_graph(shape[0]),
+            "zephyr": lambda: dnx.zephyr_graph(*shape)}.get(family)
+    if full is None or not shape:
+        return ()
+    return tuple(sorted(int(q) for q in set(full().nodes) - set(graph.nodes)))
 
 
 def _reason(exc: BaseException) -> str:

@@ -138,7 +138,20 @@ class _SplitReads(_PassThrough):
         from atmexp.solvers.dwave_qpu import reads_per_call
 
         sets = [self.child.sample(bqm, num_reads=r, **parameters) for r in reads_per_call(num_reads, self.max_reads)]
-        return sets[0] if len(sets) == 1 else dimod.concatenate(sets)
+        if len(sets) == 1:
+            return sets[0]
+        # unresolved, so that a gauge composite above submits its next gauge before this one's answers
+        return dimod.SampleSet.from_future(_All(sets), lambda all_: dimod.concatenate(all_.sets))
+
+
+class _All:
+    """Done when all of its sample sets are (the future of their concatenation)."""
+
+    def __init__(self, sets: list[dimod.SampleSet]):
+        self.sets = sets
+
+    def done(self) -> bool:
+        return all(s.done() for s in self.sets)
 
 
 @dataclass(frozen=True, eq=False)
