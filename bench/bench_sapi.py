@@ -109,8 +109,8 @@ def main() -> int:
             with DWaveSampler(endpoint=endpoint, token=TOKEN) as remote:
                 rows = {}
                 for name, bqm, reads in (("model", model, args.reads), ("tiny", tiny, 10)):
-                    t_local, ss_local = best(lambda: local.sample(bqm, num_reads=reads), args.repeat)
-                    t_remote, ss_remote = best(lambda: resolved(remote.sample(bqm, num_reads=reads)), args.repeat)
+                    t_local, ss_local = best(lambda b=bqm, r=reads: local.sample(b, num_reads=r), args.repeat)
+                    t_remote, ss_remote = best(lambda b=bqm, r=reads: resolved(remote.sample(b, num_reads=r)), args.repeat)
                     rows[name] = {"reads": reads, "qubits": bqm.num_variables, "baseline_s": t_local,
                                   "service_s": t_remote, "ratio": t_remote / t_local,
                                   "overhead_ms": (t_remote - t_local) * 1e3,
