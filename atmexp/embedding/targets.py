@@ -70,14 +70,31 @@ class Target:
         return fingerprint({"name": self.name, "removed": list(self.removed)})
 
 
+#: The topology families dwave_networkx builds.
+FAMILIES: tuple[str, ...] = ("chimera", "pegasus", "zephyr")
+
+
+def family_graph(family: str, shape, *, node_list=None, edge_list=None) -> nx.Graph:
+    """The dwave_networkx graph of a topology ``family`` and ``shape`` (as solver properties spell
+    them), complete or with only ``node_list`` and ``edge_list``; ``ValueError`` for another family.
+
+    >>> family_graph("zephyr", (1, 4)).number_of_nodes()
+    48
+    """
+    shape = tuple(int(v) for v in shape)
+    if family == "chimera":
+        return dnx.chimera_graph(*shape, node_list=node_list, edge_list=edge_list)
+    if family == "pegasus":
+        return dnx.pegasus_graph(shape[0], node_list=node_list, edge_list=edge_list)
+    if family == "zephyr":
+        return dnx.zephyr_graph(*shape, node_list=node_list, edge_list=edge_list)
+    raise ValueError(f"topology type {family!r} is not one of {', '.join(FAMILIES)}")
+
+
 @lru_cache(maxsize=None)
 def _full(name: str) -> nx.Graph:
     family, shape, _ = TARGETS[name]
-    if family == "chimera":
-        return dnx.chimera_graph(shape[0], shape[1], shape[2])
-    if family == "pegasus":
-        return dnx.pegasus_graph(shape[0])
-    return dnx.zephyr_graph(shape[0], shape[1])
+    return family_graph(family, shape)
 
 
 def target_graph(name: str) -> nx.Graph:
@@ -102,14 +119,10 @@ def _from_properties(path: Path) -> Target:
         raise UserError(f"embedding.properties_file={str(path)!r}: no such file") from None
     except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
         raise UserError(f"{path}: not a solver-properties JSON with qubits, couplers and topology ({exc})") from None
-    if family == "chimera":
-        g = dnx.chimera_graph(*shape, node_list=qubits, edge_list=[tuple(c) for c in couplers])
-    elif family == "pegasus":
-        g = dnx.pegasus_graph(shape[0], node_list=qubits, edge_list=[tuple(c) for c in couplers])
-    elif family == "zephyr":
-        g = dnx.zephyr_graph(*shape, node_list=qubits, edge_list=[tuple(c) for c in couplers])
-    else:
-        raise UserError(f"{path}: topology type {family!r} is not one of chimera, pegasus, zephyr")
+    try:
+        g = family_graph(family, shape, node_list=qubits, edge_list=[tuple(c) for c in couplers])
+    except ValueError as exc:
+        raise UserError(f"{path}: {exc}") from None
     return Target(PROPERTIES_TARGET, family, shape, g, source=str(path))
 
 

@@ -46,6 +46,7 @@ from typing import Optional
 
 from atmexp.errors import UserError
 from atmexp.solvers.base import SOLVERS, EmbeddedSolverConfig, Solver, positive
+from atmexp.solvers.embedded import reads_per_call
 
 HOW_TO = (
     "solver=dwave_qpu needs D-Wave Leap credentials: run `dwave setup` (dwave-cloud-client) "
@@ -116,16 +117,6 @@ def _target_matching(family: str, shape: tuple[int, ...]) -> str | None:
     from atmexp.embedding.targets import TARGETS
 
     return next((name for name, (f, s, _) in TARGETS.items() if f == family and tuple(s) == shape), None)
-
-
-def reads_per_call(total: int, limit: int) -> list[int]:
-    """``total`` reads as the fewest calls of at most ``limit`` reads each, as evenly as possible.
-
-    >>> reads_per_call(10000, 10000), reads_per_call(25000, 10000)
-    ([10000], [8334, 8333, 8333])
-    """
-    calls = max(1, math.ceil(total / limit))
-    return [total // calls + (1 if i < total % calls else 0) for i in range(calls)]
 
 
 @SOLVERS.register("dwave_qpu")
@@ -357,13 +348,11 @@ def _quiet(logger: str):
 def _missing_qubits(family: str, shape: tuple[int, ...], graph) -> tuple[int, ...]:
     """The qubits of the full graph of this topology that the working graph lacks (a chip's
     missing qubits; empty for an unknown topology)."""
-    import dwave_networkx as dnx
+    from atmexp.embedding.targets import FAMILIES, family_graph
 
-    full = {"chimera": lambda: dnx.chimera_graph(*shape), "pegasus": lambda: dnx.pegasus_graph(shape[0]),
-            "zephyr": lambda: dnx.zephyr_graph(*shape)}.get(family)
-    if full is None or not shape:
+    if family not in FAMILIES or not shape:
         return ()
-    return tuple(sorted(int(q) for q in set(full().nodes) - set(graph.nodes)))
+    return tuple(sorted(int(q) for q in set(family_graph(family, shape).nodes) - set(graph.nodes)))
 
 
 def _reason(exc: BaseException) -> str:

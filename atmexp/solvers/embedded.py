@@ -13,6 +13,7 @@ problem it was sent (:class:`CallRecorder`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import dimod
@@ -126,6 +127,16 @@ class CallRecorder(_PassThrough):
         return None
 
 
+def reads_per_call(total: int, limit: int) -> list[int]:
+    """``total`` reads as the fewest calls of at most ``limit`` reads each, as evenly as possible.
+
+    >>> reads_per_call(10000, 10000), reads_per_call(25000, 10000)
+    ([10000], [8334, 8333, 8333])
+    """
+    calls = max(1, math.ceil(total / limit))
+    return [total // calls + (1 if i < total % calls else 0) for i in range(calls)]
+
+
 class _SplitReads(_PassThrough):
     """Splits a call's ``num_reads`` over the fewest calls of at most ``max_reads`` each, submitted
     before any is awaited, and concatenates their samples."""
@@ -135,8 +146,6 @@ class _SplitReads(_PassThrough):
         self.max_reads = max_reads
 
     def sample(self, bqm, *, num_reads: int = 1, **parameters):
-        from atmexp.solvers.dwave_qpu import reads_per_call
-
         sets = [self.child.sample(bqm, num_reads=r, **parameters) for r in reads_per_call(num_reads, self.max_reads)]
         if len(sets) == 1:
             return sets[0]
