@@ -71,6 +71,8 @@ class Problem:
     data: dict
     seed: int
     decoded: QuadraticProblem | None
+    #: The run's settings, every default filled (:func:`check_params`, at submission).
+    run: dict = field(default_factory=dict)
     submitted_on: str = field(default_factory=_now)
     status: str = "PENDING"
     solved_on: str | None = None
@@ -147,7 +149,7 @@ def run_problem(problem: Problem) -> dict:
     """The emulator's ``qp`` answer to ``problem`` (raises ``ValueError`` for a problem it refuses,
     e.g. coefficients outside the ranges with ``auto_scale`` off)."""
     solver, p = problem.solver, problem.decoded
-    run = check_params(solver, problem.params)
+    run = problem.run
     vartype = dimod.SPIN if problem.type == "ising" else dimod.BINARY
     index = {int(q): i for i, q in enumerate(p.active.tolist())}
     keep = p.j != 0.0
@@ -215,7 +217,7 @@ class ProblemStore:
         params = job.get("params") or {}
         if not isinstance(params, dict):
             raise JobError(400, "params must be a JSON object")
-        check_params(solver, params)
+        run = check_params(solver, params)
         data = job.get("data") or {}
         try:
             decoded = decode_problem(data, qubits=solver.qubits, couplers=solver.couplers)
@@ -228,7 +230,7 @@ class ProblemStore:
             self._repeats[content] += 1
         digest = hashlib.sha256(f"{self.seed}:{content}:{repeat}".encode()).digest()
         return Problem(id=str(uuid.uuid4()), solver=solver, type=ptype, label=job.get("label"), params=params,
-                       data=data, seed=int.from_bytes(digest[:16], "little"), decoded=decoded)
+                       data=data, seed=int.from_bytes(digest[:16], "little"), decoded=decoded, run=run)
 
     # --------------------------------------------------------------------------- the workers
     def _work(self, name: str) -> None:
