@@ -15,7 +15,7 @@ SERVER_BACKEND ?= sqlite:///$(CURDIR)/outputs/server/mlflow.db
 # Where the server keeps artifacts (a server of its own elsewhere: make server SERVER_ARTIFACTS=/abs/dir)
 SERVER_ARTIFACTS ?= $(CURDIR)/outputs/server/artifacts
 
-.PHONY: install run test test-all ui server sapi postgres ray bench clean
+.PHONY: install run lint test test-all docs docs-serve ui server sapi postgres ray bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -30,11 +30,24 @@ install: $(STAMP)
 run: install
 	$(BIN)/atmexp
 
-test: install
+# The house rules: the pipeline's layers (the import contract in pyproject.toml), lint and format.
+lint: install
+	$(BIN)/lint-imports
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint
 	$(BIN)/python -m pytest -q
 
-test-all: install
+test-all: lint
 	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+# The documentation site (mkdocs.yml) into site/; a broken link or API reference fails the build.
+docs: install
+	$(BIN)/mkdocs build --strict
+
+docs-serve: install
+	$(BIN)/mkdocs serve
 
 ui: install
 	$(BIN)/python -m atmexp.tracking.ui --backend-store-uri $(MLFLOW_DB) --host 127.0.0.1 --port $(UI_PORT)
@@ -71,4 +84,4 @@ bench: install
 	@for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) multirun .pytest_cache
+	rm -rf $(VENV) multirun .pytest_cache site

@@ -56,7 +56,7 @@ from dwave.samplers import SimulatedAnnealingSampler, TabuSampler  # noqa: E402
 from atmexp.exact import solve_delays  # noqa: E402
 from atmexp.exact.reference import resolve_reference  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo  # noqa: E402
-from atmexp.solvers._numba import numba  # noqa: E402
+from atmexp._numba import numba  # noqa: E402
 from atmexp.solvers.pt_icm import DEFAULTS, PtIcmSampler, compile_kernels  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"

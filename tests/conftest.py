@@ -27,6 +27,17 @@ FAST = [
 ]
 
 
+# Tests that start a process of their own (the CLI or the Solver API service), marked ``e2e``:
+# by the fixtures they use, or by a module-level ``pytestmark`` where they build the command.
+_E2E_FIXTURES = {"cli", "module_cli", "sapi"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if _E2E_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.e2e)
+
+
 @pytest.fixture
 def compose_cfg():
     register_configs()

@@ -324,7 +324,7 @@ def test_histogram_is_numpys_unique_of_rows(low):
 def test_fma32_rounds_once():
     """(1 + 2^-12)² − 1 = 2^-11 + 2^-24 exactly, which float32 holds; rounding the product first
     (to 1 + 2^-11, a tie to even) loses the 2^-24."""
-    from atmexp.solvers._numba import fma32, numba
+    from atmexp._numba import fma32, numba
 
     @numba.njit
     def fused(a, b, c):

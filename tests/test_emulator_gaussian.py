@@ -9,7 +9,7 @@ import pytest
 
 from atmexp.solvers import _emulator_kernel as kern
 from atmexp.solvers._gaussian import field_pair, field_pair_libm, log_poly, sincos_poly
-from atmexp.solvers._numba import numba
+from atmexp._numba import numba
 
 # the bound _gaussian's rounding test relies on (its error term has 2^-40, 16× more)
 BOUND = 2.0 ** -44

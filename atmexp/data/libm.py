@@ -8,7 +8,7 @@ machine (the shipped day regenerated on a Zen 3 gave 883,071 raw conflicts at d_
 882,720). These are numba ufuncs that call the C library's functions one element at a time, and
 glibc's choice among its own variants (FMA or not) is the same on every CPU since Haswell and
 Zen. numba would vectorise them with Intel's SVML if ``icc_rt`` were installed, so
-:mod:`atmexp.solvers._numba` switches that off (``NUMBA_DISABLE_INTEL_SVML``) before numba is
+:mod:`atmexp._numba` switches that off (``NUMBA_DISABLE_INTEL_SVML``) before numba is
 imported; where it was imported earlier with SVML on, the ufuncs fall back to Python's ``math``
 module, which calls the same C functions.
 
@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from atmexp.solvers._numba import numba
+from atmexp._numba import numba
 
 _F1 = ["float64(float64)"]
 _F2 = ["float64(float64, float64)"]

@@ -26,7 +26,7 @@ import numpy as np
 def _compiled():
     """The compiled loop; numba is imported on first use, not when the chain-break registry is
     scanned at start-up."""
-    from atmexp.solvers._numba import numba
+    from atmexp._numba import numba
 
     return numba.njit(cache=True, nogil=True)(_resolve)
 

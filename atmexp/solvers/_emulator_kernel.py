@@ -31,7 +31,7 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 - u ∈ {0, …, 2^24 − 1} is the top 24 bits of the read's generator;
 - 2^x for x ∈ [−25, 0] is 2^k · 2^f with k = round(x), 2^f from Cephes' ``exp2f`` polynomial on
   [−½, ½] (relative error below 2·10^-7, float32's resolution) in Horner's form with fused
-  multiply-adds (:func:`atmexp.solvers._numba.fma32`: six dependent steps where there were twelve,
+  multiply-adds (:func:`atmexp._numba.fma32`: six dependent steps where there were twelve,
   on the loop's longest chain), and the threshold P·2^24 is 2^f
   with k + 24 added to its exponent bits: exact (the same float as p·2^(k+24)), and 8 of the
   flip loop's 66 instructions per vector fewer than forming 2^(k+24) as float(1 << (k + 25)) / 2,
@@ -54,7 +54,7 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
   paid once for all of them;
 - the helpers are inlined (a call per move with its array arguments cost about as much as the
   move of one vector), and the two hot kernels are compiled with two vectors per loop iteration
-  (:func:`atmexp.solvers._numba.interleaved`).
+  (:func:`atmexp._numba.interleaved`).
 
 No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
 vector width, and the fused multiply-adds (IEEE's fusedMultiplyAdd, one rounding) not on whether
@@ -65,7 +65,7 @@ sin results, as before, by vectorised polynomials and a rounding test (:mod:`atm
 from __future__ import annotations
 
 from atmexp.solvers._gaussian import field_pair, field_pair_libm
-from atmexp.solvers._numba import fma32, interleaved, numba
+from atmexp._numba import fma32, interleaved, numba
 import numpy as np
 
 LOG2E = 1.4426950408889634

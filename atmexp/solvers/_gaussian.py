@@ -25,7 +25,7 @@ about 3× faster.
 
 from __future__ import annotations
 
-from atmexp.solvers._numba import numba
+from atmexp._numba import numba
 import numpy as np
 
 _SQRTH = 0.70710678118654752440

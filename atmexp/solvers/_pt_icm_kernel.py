@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from atmexp.solvers._numba import numba
+from atmexp._numba import numba
 import numpy as np
 
 # Below exp(-40) ≈ 4e-18 a proposal cannot be accepted by a 53-bit uniform draw anyway; skipping

@@ -561,7 +561,7 @@ def _anneal_compiled(model: _Ordered, *, num_reads: int, betas: np.ndarray, sett
     place) as soon as they are final: the GIL-bound work per read then overlaps the other threads' anneal
     instead of following it."""
     from atmexp.solvers import _emulator_kernel as kern
-    from atmexp.solvers._numba import SIMD_LANES
+    from atmexp._numba import SIMD_LANES
 
     s = settings
     n, E = len(model.h), len(model.j)
