@@ -31,7 +31,7 @@ import importlib
 import pkgutil
 from typing import Any, Callable, Iterator, Sequence, TypeVar
 
-from atmexp.errors import UserError
+from atmexp.errors import UserError, not_allowed
 
 T = TypeVar("T")
 
@@ -118,7 +118,7 @@ class Registry:
         return {k: v for k, v in self._extra[name].items() if k not in ("schema", "check")}
 
     def not_allowed(self, value: Any, *, key: str | None = None) -> str:
-        return f"{key or self.key}={value!r} is not allowed; allowed values: {', '.join(self.names())}"
+        return not_allowed(key or self.key, value, self.names())
 
     def check(self, value: Any, *, key: str | None = None) -> None:
         """Raise the one-line :class:`UserError` unless ``value`` names an option."""
