@@ -17,6 +17,7 @@ import tempfile
 from pathlib import Path
 
 from atmexp.metrics.aggregate import grouped, to_csv
+from atmexp.plots.aggregate import FIGURES
 from atmexp.tracking.names import swept_keys
 from atmexp.tracking.run import RunRecorder
 from atmexp.tracking.store import client_for
@@ -25,7 +26,18 @@ from atmexp.tracking.sweep import ParentRef, fetch_artifact, latest_children, ru
 log = logging.getLogger(__name__)
 
 
-def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[str], sweeper_params: dict | None) -> dict:
+def check_aggregate(aggregate) -> None:
+    """Raise the one-line :class:`~atmexp.errors.UserError` (the key and the allowed values) if the
+    ``aggregate`` node names a figure that is not registered. A sweep checks this as it starts
+    (:mod:`atmexp.callbacks`), because the figure is drawn only after every job has run."""
+    figure = aggregate.get("figure") if aggregate is not None else None
+    if figure is not None:
+        FIGURES.check(figure)
+
+
+def aggregate_sweep(
+    ref: ParentRef, *, aggregate: dict | None, overrides: list[str], sweeper_params: dict | None
+) -> dict:
     """Compute and log the aggregate on the parent run; returns counts for the log line."""
     runs = latest_children(ref)
     rows = [run_row(r) for r in runs]
@@ -41,13 +53,17 @@ def aggregate_sweep(ref: ParentRef, *, aggregate: dict | None, overrides: list[s
         rec.log_text(to_csv(groups), "aggregate.csv")
     figure = agg.get("figure")
     if figure and finished:
-        from atmexp.plots.aggregate import FIGURES
-        from atmexp.tasks.common import study_statistics
+        from atmexp.data.study import study_statistics
 
         with tempfile.TemporaryDirectory(prefix="atmexp-aggregate-") as tmp:
             fetch = lambda run_id, path: fetch_artifact(ref, run_id, path, tmp)  # noqa: E731
-            out = FIGURES[figure](finished, groups, study=study_statistics(), options=dict(agg.get("options") or {}),
-                                  fetch=fetch, out=Path(tmp) / f"{figure}.png")
+            out = FIGURES.get(figure)(
+                finished,
+                study=study_statistics(),
+                options=dict(agg.get("options") or {}),
+                fetch=fetch,
+                out=Path(tmp) / f"{figure}.png",
+            )
             rec.log_file(out.png, "figures")
             if out.comparison:
                 rec.log_text(to_csv(out.comparison), "comparison_with_study.csv")
@@ -85,8 +101,13 @@ def parent_metrics(runs) -> dict[str, float]:
         if len(values):
             with np.errstate(invalid="ignore"):  # inf − inf between two infinite T99s: NaN, as meant
                 lo, med, hi = np.percentile(values, [35.0, 50.0, 65.0])
-            out.update({f"{name}_median": finite_or_nan(float(med)), f"{name}_p35": finite_or_nan(float(lo)),
-                        f"{name}_p65": finite_or_nan(float(hi))})
+            out.update(
+                {
+                    f"{name}_median": finite_or_nan(float(med)),
+                    f"{name}_p35": finite_or_nan(float(lo)),
+                    f"{name}_p65": finite_or_nan(float(hi)),
+                }
+            )
         out[f"{name}_n"] = float(len(values))
     access = [r.data.metrics["qpu_access_time_us"] for r in runs if "qpu_access_time_us" in r.data.metrics]
     if access:  # what the sweep cost on the device (emulated: what it would cost on the QPU it emulates)

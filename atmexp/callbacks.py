@@ -1,7 +1,9 @@
 """Hydra callbacks: a sweep (``atmexp -m``) is one MLflow parent run.
 
-``on_multirun_start`` runs once in the launching process, before any job: it creates the store and
-the experiment (so parallel jobs never race to create a SQLite store) and opens the parent run.
+``on_multirun_start`` runs once in the launching process, before any job: it checks the config's
+``aggregate`` node (a figure that does not exist would fail only after the last job), creates the
+store and the experiment (so parallel jobs never race to create a SQLite store) and opens the
+parent run.
 ``on_multirun_end`` aggregates the children onto it (:mod:`atmexp.aggregation`: CSVs, the
 experiment's figure, and the metrics every parent has), closes it and, when any job failed, says so
 and exits with code 1 after every job has finished. The parent is named after the experiment or
@@ -19,10 +21,10 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
-from atmexp.aggregation import parent_metrics
-from atmexp.fingerprint import NON_RESULT_KEYS
-from atmexp.fingerprint import fingerprint
-from atmexp.tracking.names import DEFAULT_EXPERIMENT, swept_keys, sweep_run_name
+from atmexp.aggregation import check_aggregate, parent_metrics
+from atmexp.errors import UserError
+from atmexp.fingerprint import NON_RESULT_KEYS, fingerprint
+from atmexp.tracking.names import DEFAULT_EXPERIMENT, sweep_run_name, swept_keys
 from atmexp.tracking.sweep import close_parent, latest_children, open_parent, read_parent_ref, write_parent_ref
 
 log = logging.getLogger("atmexp")
@@ -32,6 +34,16 @@ def _plain(node) -> dict:
     return OmegaConf.to_container(node, resolve=False) if OmegaConf.is_config(node) else dict(node or {})
 
 
+def _experiment_spelling(override: str) -> str:
+    """``experiment=NAME`` spelt ``+experiment=NAME``, as sweeps were recorded before ``experiment``
+    became a declared group: the same sweep keeps its fingerprint, so it still resumes.
+
+    >>> _experiment_spelling("experiment=fig14_jf_sweep"), _experiment_spelling("solver.seed=1")
+    ('+experiment=fig14_jf_sweep', 'solver.seed=1')
+    """
+    return "+" + override if override.startswith("experiment=") else override
+
+
 def sweep_fingerprint(config: DictConfig) -> str:
     """What makes two sweeps "the same command": the base config (minus recording keys), the
     command-line overrides, the sweeper's declared parameters and, for a sweeper other than Hydra's
@@ -39,7 +51,8 @@ def sweep_fingerprint(config: DictConfig) -> str:
     base = OmegaConf.to_container(config, resolve=False, enum_to_str=True)
     hydra_cfg = base.pop("hydra", {})
     overrides = [
-        o for o in hydra_cfg.get("overrides", {}).get("task", [])
+        _experiment_spelling(o)
+        for o in hydra_cfg.get("overrides", {}).get("task", [])
         if o.lstrip("+~").split("=", 1)[0].split(".", 1)[0] not in NON_RESULT_KEYS
     ]
     sweeper = dict(hydra_cfg.get("sweeper", {}))
@@ -51,13 +64,17 @@ def sweep_fingerprint(config: DictConfig) -> str:
     if "BasicSweeper" not in str(sweeper.get("_target_", "BasicSweeper")):
         # a searching sweeper's objective and sampler make another sweep; how many trials, how many
         # at once and where the study is kept do not (a larger n_trials extends the same sweep)
-        identity["sweeper"] = {k: v for k, v in sweeper.items()
-                               if k not in ("params", "n_trials", "n_jobs", "storage")}
+        identity["sweeper"] = {k: v for k, v in sweeper.items() if k not in ("params", "n_trials", "n_jobs", "storage")}
     return fingerprint(identity)
 
 
 class MlflowSweepCallback(Callback):
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        try:
+            check_aggregate(config.get("aggregate"))
+        except UserError as exc:  # before the parent run opens: nothing of the sweep is recorded
+            print(f"atmexp: error: {exc}", file=sys.stderr)
+            sys.exit(2)
         sweep_dir = Path(config.hydra.sweep.dir)
         overrides = list(config.hydra.overrides.task)
         trk = config.tracking
@@ -67,8 +84,11 @@ class MlflowSweepCallback(Callback):
             ref, resumed = self._open(config, sweep_dir, overrides, swept, experiment)
         except Exception as exc:
             # Hydra only warns about a callback's exception and would run every job unrecorded
-            print(f"atmexp: error: cannot open the sweep's parent run in tracking.uri={trk.uri}: "
-                  f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
+            print(
+                f"atmexp: error: cannot open the sweep's parent run in tracking.uri={trk.uri}: "
+                f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}",
+                file=sys.stderr,
+            )
             sys.exit(2)
         write_parent_ref(sweep_dir, ref)
         log.info("sweep parent run %s in %s%s", ref.run_id, trk.uri, " (resumed)" if resumed else "")

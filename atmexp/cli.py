@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import sys
 from pathlib import Path
+
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
@@ -65,8 +66,9 @@ def run_job(cfg: DictConfig) -> dict | None:
                 _exit_user_error(exc)
             error = exc
     try:
-        return _run_task(cfg, settings, solver, error, multirun=multirun, sweep_dir=sweep_dir,
-                         output_dir=output_dir, fingerprint=fp)
+        return _run_task(
+            cfg, settings, solver, error, multirun=multirun, sweep_dir=sweep_dir, output_dir=output_dir, fingerprint=fp
+        )
     finally:
         if solver is not None:
             solver.close()
@@ -86,8 +88,13 @@ def open_solver(settings):
 
 
 def _run_task(cfg, settings, solver, error, *, multirun, sweep_dir, output_dir, fingerprint) -> dict | None:
-    rec = _open_run(cfg, sweep_dir=sweep_dir, output_dir=output_dir, fingerprint=fingerprint,
-                    device_kind=solver.device_kind if solver is not None else None)
+    rec = _open_run(
+        cfg,
+        sweep_dir=sweep_dir,
+        output_dir=output_dir,
+        fingerprint=fingerprint,
+        device_kind=solver.device_kind if solver is not None else None,
+    )
     if error is not None:
         log.error("invalid config: %s", error)
         rec.fail(error)
@@ -124,8 +131,14 @@ def _finished_in_sweep(sweep_dir: Path | None, fp: str):
     return finished_child(ref, fp) if ref else None
 
 
-def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | None, fingerprint: str,
-              device_kind: str | None = None):
+def _open_run(
+    cfg: DictConfig,
+    *,
+    sweep_dir: Path | None,
+    output_dir: Path | None,
+    fingerprint: str,
+    device_kind: str | None = None,
+):
     from atmexp.tracking.deferred import DeferredRecorder
     from atmexp.tracking.names import job_run_name
     from atmexp.tracking.sweep import FINGERPRINT_TAG, read_parent_ref
@@ -134,8 +147,11 @@ def _open_run(cfg: DictConfig, *, sweep_dir: Path | None, output_dir: Path | Non
     uri = None if OmegaConf.is_missing(trk, "uri") else trk.get("uri")
     hc = HydraConfig.get() if HydraConfig.initialized() else None
     task = str(OmegaConf.select(cfg, "task.name", default="?"))
-    tags = {"task": task, FINGERPRINT_TAG: fingerprint,
-            "encoding": str(OmegaConf.select(cfg, "encoding.name", default="?"))}
+    tags = {
+        "task": task,
+        FINGERPRINT_TAG: fingerprint,
+        "encoding": str(OmegaConf.select(cfg, "encoding.name", default="?")),
+    }
     if _samples(task):
         tags["device_kind"] = device_kind or device_kind_of(OmegaConf.select(cfg, "solver.name", default=None))
     run_name = trk.get("run_name")
@@ -197,7 +213,20 @@ def _hydra_main(cfg: DictConfig) -> dict | None:
     return run_job(cfg)
 
 
+def experiment_as_group(argv: list[str]) -> list[str]:
+    """``+experiment=NAME`` as ``experiment=NAME``: ``experiment`` is a declared group of the root
+    config (its defaults list says ``experiment: null``), so Hydra would refuse to append it; the
+    old spelling still works, in a single run and in a ``-m`` sweep (``+experiment=a,b``) alike.
+
+    >>> experiment_as_group(["-m", "+experiment=fig14_jf_sweep", "embedding.seed=0"])
+    ['-m', 'experiment=fig14_jf_sweep', 'embedding.seed=0']
+    """
+    prefix = "+experiment="
+    return [f"experiment={arg[len(prefix) :]}" if arg.startswith(prefix) else arg for arg in argv]
+
+
 def main() -> None:
+    sys.argv[1:] = experiment_as_group(sys.argv[1:])  # before Hydra parses the command line
     _hydra_main()
 
 

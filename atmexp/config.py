@@ -17,12 +17,16 @@ Only this module and ``cli.py`` / ``callbacks.py`` know about Hydra; stages take
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from atmexp import penalties
+from atmexp.aggregation import check_aggregate
+from atmexp.conflicts import cluster
 from atmexp.data.datasets import DATASETS
 from atmexp.embedding.strategies import EMBEDDING_STRATEGIES, EmbeddingConfig
 from atmexp.errors import UserError
@@ -30,7 +34,7 @@ from atmexp.instances.sources import INSTANCE_KINDS
 from atmexp.metrics import config as metrics_config
 from atmexp.models import MODELS, ModelConfig
 from atmexp.paths import config_dir, project_root  # noqa: F401  (re-exported)
-from atmexp.qubo import encodings, grid, penalties
+from atmexp.qubo import encodings, grid
 from atmexp.registry import Registry
 from atmexp.solvers.base import SOLVERS
 from atmexp.tasks import TASKS
@@ -44,10 +48,10 @@ class Group:
     group's own rules; an option's rules run after them."""
 
     name: str
-    selector: Optional[str] = None
-    options: Optional[Registry] = None
-    schema: Optional[type] = None
-    check: Optional[Callable] = None
+    selector: str | None = None
+    options: Registry | None = None
+    schema: type | None = None
+    check: Callable | None = None
 
     def schema_of(self, option: str | None) -> type:
         own = self.options.schema(option) if self.options is not None and option is not None else None
@@ -59,7 +63,7 @@ class Group:
 
 GROUPS: tuple[Group, ...] = (
     Group("task", "name", TASKS),
-    Group("dataset", "name", DATASETS),
+    Group("dataset", "name", DATASETS, check=cluster.check_dataset),
     Group("instance", "kind", INSTANCE_KINDS),
     Group("model", "name", MODELS, schema=ModelConfig),
     Group("discretization", schema=grid.DiscretizationConfig, check=grid.check),
@@ -78,7 +82,7 @@ class AggregateConfig:
 
     group_by: list[str] = field(default_factory=list)
     metrics: list[str] = field(default_factory=list)
-    figure: Optional[str] = None
+    figure: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
 
 
@@ -95,8 +99,8 @@ class Config:
     solver: Any = MISSING
     metrics: Any = MISSING
     tracking: Any = MISSING
-    cache_dir: Optional[str] = None
-    aggregate: Optional[AggregateConfig] = None
+    cache_dir: str | None = None
+    aggregate: AggregateConfig | None = None
 
 
 def register_configs() -> None:
@@ -130,10 +134,13 @@ def validate(cfg: DictConfig) -> None:
             expected = group.schema_of(option)
             composed = OmegaConf.get_type(node)
             if composed is not expected and not (isinstance(composed, type) and issubclass(composed, expected)):
-                raise UserError(f"{key}={option!r} does not match the {group.name} options composed; "
-                                f"choose it with {group.name}={option}")
+                raise UserError(
+                    f"{key}={option!r} does not match the {group.name} options composed; "
+                    f"choose it with {group.name}={option}"
+                )
             rules = group.options.rules(option)
         if group.check is not None:
             group.check(node, cfg)
         if rules is not None:
             rules(node, cfg)
+    check_aggregate(cfg.get("aggregate"))

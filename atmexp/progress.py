@@ -17,8 +17,9 @@ import logging
 import sys
 import threading
 import time
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from typing import Iterable, Iterator, TypeVar
+from typing import TypeVar
 
 T = TypeVar("T")
 EVERY_S = 30.0
@@ -47,7 +48,7 @@ class _Reporter:
         self._stop = threading.Event()
         self._timer = threading.Thread(target=self._tick, name=f"progress {desc}", daemon=True)
 
-    def __enter__(self) -> "_Reporter":
+    def __enter__(self) -> _Reporter:
         self._timer.start()
         return self
 
@@ -77,12 +78,27 @@ class _Reporter:
         if 0 < self.done < self.total:
             left = (time.monotonic() - self.t0) * (self.total - self.done) / self.done
             eta = f", about {_duration(left)} left"
-        self.log.info("%s: %d/%d (%d %%) after %s%s", self.desc, self.done, self.total,
-                      100 * self.done // self.total, elapsed, eta)
+        self.log.info(
+            "%s: %d/%d (%d %%) after %s%s",
+            self.desc,
+            self.done,
+            self.total,
+            100 * self.done // self.total,
+            elapsed,
+            eta,
+        )
 
 
-def progress(items: Iterable[T], *, desc: str, total: int | None = None, unit: str = "it",
-             every_s: float = EVERY_S, tty: bool | None = None, log: logging.Logger | None = None) -> Iterator[T]:
+def progress(
+    items: Iterable[T],
+    *,
+    desc: str,
+    total: int | None = None,
+    unit: str = "it",
+    every_s: float = EVERY_S,
+    tty: bool | None = None,
+    log: logging.Logger | None = None,
+) -> Iterator[T]:
     """Iterate ``items`` with a tqdm bar on a terminal, else with progress log lines (module doc)."""
     if total is None and hasattr(items, "__len__"):
         total = len(items)  # type: ignore[arg-type]
@@ -98,8 +114,9 @@ def progress(items: Iterable[T], *, desc: str, total: int | None = None, unit: s
 
 
 @contextmanager
-def heartbeat(desc: str, *, every_s: float = EVERY_S, tty: bool | None = None,
-              log: logging.Logger | None = None) -> Iterator[None]:
+def heartbeat(
+    desc: str, *, every_s: float = EVERY_S, tty: bool | None = None, log: logging.Logger | None = None
+) -> Iterator[None]:
     """Log ``<desc>: still running after t`` every ``every_s`` while the block runs (off a
     terminal only; on one, the stage's own output shows it is alive)."""
     if on_tty() if tty is None else tty:

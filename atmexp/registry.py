@@ -29,7 +29,8 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
-from typing import Any, Callable, Iterator, Sequence, TypeVar
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 from atmexp.errors import UserError, not_allowed
 
@@ -48,21 +49,26 @@ class Registry:
         self._extra: dict[str, dict[str, Any]] = {}
         self._loaded = not self._packages
 
-    def register(self, name: str, *, schema: type | None = None, check: Callable | None = None,
-                 **meta: Any) -> Callable[[T], T]:
+    def register(
+        self, name: str, *, schema: type | None = None, check: Callable | None = None, **meta: Any
+    ) -> Callable[[T], T]:
         """Decorator: register the decorated class or function as option ``name``.
 
         ``schema`` is the option's config dataclass and ``check(cfg, root)`` its rules that types
         cannot state (default: the target's ``Config`` and ``check`` attributes); ``meta`` is
         anything else callers may ask of the option (:meth:`meta`).
         """
+
         def decorate(obj: T) -> T:
             known = self._options.get(name)
             if known is not None and known is not obj and _qualname(known) != _qualname(obj):
                 raise ValueError(f"{self.what} {name!r} is registered twice: {_qualname(known)} and {_qualname(obj)}")
             self._options[name] = obj
-            self._extra[name] = {"schema": schema if schema is not None else getattr(obj, "Config", None),
-                                 "check": check if check is not None else getattr(obj, "check", None), **meta}
+            self._extra[name] = {
+                "schema": schema if schema is not None else getattr(obj, "Config", None),
+                "check": check if check is not None else getattr(obj, "check", None),
+                **meta,
+            }
             if isinstance(obj, type):
                 obj.name = name  # type: ignore[attr-defined]
             return obj

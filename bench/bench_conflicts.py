@@ -40,7 +40,8 @@ from scipy.spatial import cKDTree
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from atmexp.conflicts import RawConflicts, cluster_conflicts, detect_raw_conflicts, great_circle_km  # noqa: E402
+from atmexp.conflicts import RawConflicts, cluster_conflicts, detect_raw_conflicts  # noqa: E402
+from atmexp.data.geodesy import great_circle_km  # noqa: E402
 from atmexp.data.trajdata import read_trajdata  # noqa: E402
 from atmexp.data.trajectories import Trajectories  # noqa: E402
 from atmexp.instances import components, conflict_graph, summarize_conflicts  # noqa: E402
@@ -58,8 +59,9 @@ DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 # ---------------------------------------------------------------- a stand-in day
 
 
-def random_nat_day(*, seed: int = 2012, num_flights: int = 984, num_tracks: int = 4,
-                   jitter_deg: float = 0.4) -> Trajectories:
+def random_nat_day(
+    *, seed: int = 2012, num_flights: int = 984, num_tracks: int = 4, jitter_deg: float = 0.4
+) -> Trajectories:
     """Great-circle flights between jittered ends of a few North Atlantic tracks.
 
     Half eastbound (cruise starting around 01:00 UTC), half westbound (around 12:00 UTC);
@@ -95,8 +97,14 @@ def random_nat_day(*, seed: int = 2012, num_flights: int = 984, num_tracks: int 
         cols[3].append(np.round(np.degrees(np.arctan2(p[:, 1], p[:, 0])), 5))
         cols[4].append(np.full(n + 1, alt))
     flight, minute, lat, lon, alt = (np.concatenate(c) for c in cols)
-    return Trajectories(flight=flight, minute=minute, latitude=lat, longitude=lon, altitude=alt,
-                        names=tuple(f"SYN{f:04d}" for f in range(num_flights)))
+    return Trajectories(
+        flight=flight,
+        minute=minute,
+        latitude=lat,
+        longitude=lon,
+        altitude=alt,
+        names=tuple(f"SYN{f:04d}" for f in range(num_flights)),
+    )
 
 
 # ---------------------------------------------------------------- the reference detection
@@ -119,8 +127,14 @@ def reference_detect(traj: Trajectories, *, max_delay: int, chunk: int = 10_000_
         keep = great_circle_km(lat[u], lon[u], lat[v], lon[v]) < DELTA_X_KM
         u, v = u[keep], v[keep]
         swap = f[u] > f[v]
-        out.append((np.where(swap, f[v], f[u]), np.where(swap, f[u], f[v]),
-                    np.where(swap, m[v], m[u]), np.where(swap, m[u], m[v])))
+        out.append(
+            (
+                np.where(swap, f[v], f[u]),
+                np.where(swap, f[u], f[v]),
+                np.where(swap, m[v], m[u]),
+                np.where(swap, m[u], m[v]),
+            )
+        )
     del pairs
     i, j, s, t = (np.concatenate([o[k] for o in out]) for k in range(4))
     order = np.lexsort((t, s, j, i))
@@ -148,8 +162,12 @@ def downstream(full: RawConflicts, traj: Trajectories, max_delays: list[int]) ->
         times["cluster"] += t2 - t1
         times["graph"] += t3 - t2
         times["components"] += t4 - t3
-        rows.append((summarize_conflicts(conf, raw_conflicts=raw.num_rows, num_flights=traj.num_flights),
-                     sum(c.trivial for c in comps)))
+        rows.append(
+            (
+                summarize_conflicts(conf, raw_conflicts=raw.num_rows, num_flights=traj.num_flights),
+                sum(c.trivial for c in comps),
+            )
+        )
     return times, rows
 
 
@@ -163,8 +181,10 @@ def machine() -> str:
     except OSError:
         pass
     usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return (f"{model}; {os.cpu_count()} logical cores ({usable} usable); Python {platform.python_version()}; "
-            f"numpy {np.__version__}; scipy {scipy.__version__}; {platform.system()} {platform.machine()}")
+    return (
+        f"{model}; {os.cpu_count()} logical cores ({usable} usable); Python {platform.python_version()}; "
+        f"numpy {np.__version__}; scipy {scipy.__version__}; {platform.system()} {platform.machine()}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -210,8 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     ok = True
     if ref is not None:
         same = all(np.array_equal(getattr(full, c), getattr(ref, c)) for c in ("i", "j", "s", "t"))
-        print(f"raw conflicts at d_max={max_delays[-1]}: atmexp {full.num_rows}, reference {ref.num_rows}: "
-              f"{'identical' if same else 'DIFFERENT'}")
+        print(
+            f"raw conflicts at d_max={max_delays[-1]}: atmexp {full.num_rows}, reference {ref.num_rows}: "
+            f"{'identical' if same else 'DIFFERENT'}"
+        )
         for d in max_delays[:-1]:
             a, b = full.restrict(d), ref.restrict(d)
             same &= all(np.array_equal(getattr(a, c), getattr(b, c)) for c in ("i", "j", "s", "t"))
@@ -231,13 +253,34 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\natmexp total for {len(max_delays)} d_max values: {total:.2f} s (target <= 30 s on 2 cores)")
 
     print()
-    header = ("d_max", "raw", "clustered", "point", "parallel", "in_graph", "isolated", "components",
-              "largest_f", "largest_c", "trivial")
+    header = (
+        "d_max",
+        "raw",
+        "clustered",
+        "point",
+        "parallel",
+        "in_graph",
+        "isolated",
+        "components",
+        "largest_f",
+        "largest_c",
+        "trivial",
+    )
     print("".join(f"{h:>11}" for h in header))
     for s, trivial in rows:
-        vals = (s.max_delay, s.raw_conflicts, s.clustered_conflicts, s.point_conflicts, s.parallel_conflicts,
-                s.flights_in_graph, s.isolated_flights, s.components, s.largest_component_flights,
-                s.largest_component_conflicts, trivial)
+        vals = (
+            s.max_delay,
+            s.raw_conflicts,
+            s.clustered_conflicts,
+            s.point_conflicts,
+            s.parallel_conflicts,
+            s.flights_in_graph,
+            s.isolated_flights,
+            s.components,
+            s.largest_component_flights,
+            s.largest_component_conflicts,
+            trivial,
+        )
         print("".join(f"{v:>11}" for v in vals))
     return 0 if ok else 1
 

@@ -58,8 +58,10 @@ def machine_facts() -> str:
                 break
     except OSError:
         pass
-    return (f"machine: {cpu}, {os.cpu_count()} CPUs, python {platform.python_version()}, "
-            f"python-sat {pysat.__version__}, one core per solve")
+    return (
+        f"machine: {cpu}, {os.cpu_count()} CPUs, python {platform.python_version()}, "
+        f"python-sat {pysat.__version__}, one core per solve"
+    )
 
 
 def disagree(a, b) -> bool:
@@ -76,8 +78,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per component")
     ap.add_argument("--encoding", default="order", choices=ENCODINGS)
     ap.add_argument("--solver", default=DEFAULT_SOLVER)
-    ap.add_argument("--baseline", default=None, metavar="ENCODING:SOLVER",
-                    help="also solve with this encoding and SAT back-end and compare (e.g. order:g3)")
+    ap.add_argument(
+        "--baseline",
+        default=None,
+        metavar="ENCODING:SOLVER",
+        help="also solve with this encoding and SAT back-end and compare (e.g. order:g3)",
+    )
     ap.add_argument("--no-exhaust", action="store_true")
     ap.add_argument("--no-minz", action="store_true")
     ap.add_argument("--largest", type=int, default=0, help="only the N largest components (0: all)")
@@ -105,9 +111,11 @@ def main(argv: list[str] | None = None) -> int:
         comps = components(cluster_conflicts(detect_raw_conflicts(traj, max_delay=dmax)), num_flights=traj.num_flights)
         comps = sorted(comps, key=lambda c: (c.num_flights, c.num_conflicts))
         if args.largest:
-            comps = comps[-args.largest:]
+            comps = comps[-args.largest :]
         big = comps[-1]
-        print(f"d_max={dmax}: {len(comps)} components, largest {big.num_flights} flights / {big.num_conflicts} conflicts")
+        print(
+            f"d_max={dmax}: {len(comps)} components, largest {big.num_flights} flights / {big.num_conflicts} conflicts"
+        )
         steps = [int(s) for s in args.steps.split(",")] if args.steps else STUDY_STEPS.get(dmax, (1,))
         for step in steps:
             if dmax % step:
@@ -118,36 +126,64 @@ def main(argv: list[str] | None = None) -> int:
             total_t, mismatches = 0.0, 0
             last = None
             for c in comps:
-                sol = solve_delays(c.instance, grid=grid, encoding=args.encoding, timeout_s=args.timeout,
-                                   solver=args.solver, exhaust=not args.no_exhaust, minz=not args.no_minz)
+                sol = solve_delays(
+                    c.instance,
+                    grid=grid,
+                    encoding=args.encoding,
+                    timeout_s=args.timeout,
+                    solver=args.solver,
+                    exhaust=not args.no_exhaust,
+                    minz=not args.no_minz,
+                )
                 counts[sol.status] += 1
                 total_t += sol.time_s
-                row = {"d_max": dmax, "step": step, "component": c.index, "flights": c.num_flights,
-                       "conflicts": c.num_conflicts, "status": sol.status, "total_delay": sol.total_delay,
-                       "lower_bound": sol.lower_bound, "upper_bound": sol.upper_bound, "time_s": sol.time_s}
+                row = {
+                    "d_max": dmax,
+                    "step": step,
+                    "component": c.index,
+                    "flights": c.num_flights,
+                    "conflicts": c.num_conflicts,
+                    "status": sol.status,
+                    "total_delay": sol.total_delay,
+                    "lower_bound": sol.lower_bound,
+                    "upper_bound": sol.upper_bound,
+                    "time_s": sol.time_s,
+                }
                 if args.cross_check:
                     other = "direct" if args.encoding == "order" else "order"
                     alt = solve_delays(c.instance, grid=grid, encoding=other, timeout_s=args.timeout)
                     row["cross_check"] = alt.status
                     mismatches += disagree(sol, alt)
                 if args.baseline:
-                    alt = solve_delays(c.instance, grid=grid, encoding=base_enc, timeout_s=args.timeout,
-                                       solver=base_solver, exhaust=not args.no_exhaust, minz=not args.no_minz)
-                    row.update(baseline_status=alt.status, baseline_lower_bound=alt.lower_bound,
-                               baseline_time_s=alt.time_s)
+                    alt = solve_delays(
+                        c.instance,
+                        grid=grid,
+                        encoding=base_enc,
+                        timeout_s=args.timeout,
+                        solver=base_solver,
+                        exhaust=not args.no_exhaust,
+                        minz=not args.no_minz,
+                    )
+                    row.update(
+                        baseline_status=alt.status, baseline_lower_bound=alt.lower_bound, baseline_time_s=alt.time_s
+                    )
                     mismatches += disagree(sol, alt)
                 rows.append(row)
                 last = row
-            line = (f"  Δd={step:>2}: {len(comps)} solved, {counts['optimal']} optimal, {counts['infeasible']} infeasible,"
-                    f" {counts['timeout']} timeouts; largest ({last['flights']} fl / {last['conflicts']} cf):"
-                    f" {last['status']} in {last['time_s']:.2f} s")
+            line = (
+                f"  Δd={step:>2}: {len(comps)} solved, {counts['optimal']} optimal, {counts['infeasible']} infeasible,"
+                f" {counts['timeout']} timeouts; largest ({last['flights']} fl / {last['conflicts']} cf):"
+                f" {last['status']} in {last['time_s']:.2f} s"
+            )
             if last["status"] == "optimal":
                 line += f" (D*={last['total_delay']})"
             elif last["status"] == "timeout":
                 line += f" (bounds [{last['lower_bound']:g}, {last['upper_bound']:g}])"
             slow = max((r for r in rows if r["d_max"] == dmax and r["step"] == step), key=lambda r: r["time_s"])
-            line += (f"; slowest ({slow['flights']} fl / {slow['conflicts']} cf): {slow['status']} in"
-                     f" {slow['time_s']:.2f} s; total {total_t:.1f} s")
+            line += (
+                f"; slowest ({slow['flights']} fl / {slow['conflicts']} cf): {slow['status']} in"
+                f" {slow['time_s']:.2f} s; total {total_t:.1f} s"
+            )
             if args.cross_check or args.baseline:
                 line += f"; mismatches {mismatches}"
             print(line, flush=True)
@@ -155,17 +191,23 @@ def main(argv: list[str] | None = None) -> int:
                 cell = [r for r in rows if r["d_max"] == dmax and r["step"] == step]
                 b_open = sum(r["baseline_status"] == "timeout" for r in cell)
                 b_t = sum(r["baseline_time_s"] for r in cell)
-                print(f"      baseline {args.baseline}: {len(cell) - b_open} decided, {b_open} timeouts, total"
-                      f" {b_t:.1f} s; time ratio baseline/this {b_t / max(total_t, 1e-9):.2f}")
+                print(
+                    f"      baseline {args.baseline}: {len(cell) - b_open} decided, {b_open} timeouts, total"
+                    f" {b_t:.1f} s; time ratio baseline/this {b_t / max(total_t, 1e-9):.2f}"
+                )
                 for r in cell:
                     if "timeout" in (r["status"], r["baseline_status"]):
-                        print(f"      component {r['component']} ({r['flights']} fl / {r['conflicts']} cf): lower bound"
-                              f" {r['lower_bound']:g} ({r['status']}, {r['time_s']:.0f} s) vs baseline"
-                              f" {r['baseline_lower_bound']:g} ({r['baseline_status']}, {r['baseline_time_s']:.0f} s)")
+                        print(
+                            f"      component {r['component']} ({r['flights']} fl / {r['conflicts']} cf): lower bound"
+                            f" {r['lower_bound']:g} ({r['status']}, {r['time_s']:.0f} s) vs baseline"
+                            f" {r['baseline_lower_bound']:g} ({r['baseline_status']}, {r['baseline_time_s']:.0f} s)"
+                        )
             for r in rows:
                 if r["d_max"] == dmax and r["step"] == step and r["status"] == "timeout" and r is not last:
-                    print(f"      timeout: component {r['component']} ({r['flights']} fl / {r['conflicts']} cf)"
-                          f" bounds [{r['lower_bound']:g}, {r['upper_bound']:g}]")
+                    print(
+                        f"      timeout: component {r['component']} ({r['flights']} fl / {r['conflicts']} cf)"
+                        f" bounds [{r['lower_bound']:g}, {r['upper_bound']:g}]"
+                    )
     print(machine_facts())
     print(f"wall time {time.perf_counter() - t0:.1f} s")
     if args.json:
@@ -190,7 +232,9 @@ def validity_main(args) -> int:
         comps = components(cluster_conflicts(detect_raw_conflicts(traj, max_delay=dmax)), num_flights=traj.num_flights)
         small = [k for k in comps if k.num_flights <= args.max_flights and k.num_conflicts <= args.max_conflicts]
         steps = [int(s) for s in args.steps.split(",")] if args.steps else (3, 6, 9)
-        print(f"d_max={dmax}: {len(small)} components with ≤ {args.max_flights} flights and ≤ {args.max_conflicts} conflicts")
+        print(
+            f"d_max={dmax}: {len(small)} components with ≤ {args.max_flights} flights and ≤ {args.max_conflicts} conflicts"
+        )
         for step in steps:
             grid = DelayGrid(delay_step=step, max_delay=dmax)
             unit = Fraction(step, dmax)
@@ -198,17 +242,31 @@ def validity_main(args) -> int:
             box = nonbox = undecided = 0
             mult = {"encoding": [0, 0, 0], "conflict": [0, 0, 0]}  # k·u, (p/k)·u with k ≤ 9, other; u = Δd/d_max
             for k in small:
-                vm = validity_map(k.instance, grid=grid, lambdas_encoding=lams, lambdas_conflict=lams,
-                                  refine_steps=2, workers=args.workers, timeout_s=args.timeout)
+                vm = validity_map(
+                    k.instance,
+                    grid=grid,
+                    lambdas_encoding=lams,
+                    lambdas_conflict=lams,
+                    refine_steps=2,
+                    workers=args.workers,
+                    timeout_s=args.timeout,
+                )
                 if vm.box_shaped is None:
                     undecided += 1
                 elif vm.box_shaped:
                     box += 1
                 else:
                     nonbox += 1
-                row = {"d_max": dmax, "step": step, "component": k.index, "flights": k.num_flights,
-                       "conflicts": k.num_conflicts, "status": vm.status, "total_delay": vm.total_delay,
-                       "box_shaped": vm.box_shaped}
+                row = {
+                    "d_max": dmax,
+                    "step": step,
+                    "component": k.index,
+                    "flights": k.num_flights,
+                    "conflicts": k.num_conflicts,
+                    "status": vm.status,
+                    "total_delay": vm.total_delay,
+                    "box_shaped": vm.box_shaped,
+                }
                 for axis, sw in (("encoding", vm.switch_encoding), ("conflict", vm.switch_conflict)):
                     row[f"switch_{axis}"] = sw
                     if sw is None:
@@ -216,10 +274,12 @@ def validity_main(args) -> int:
                     r = Fraction(sw).limit_denominator(10000) / unit
                     mult[axis][0 if r.denominator == 1 else 1 if r.denominator <= 9 else 2] += 1
                 rows.append(row)
-            print(f"  Δd={step}: {len(small)} maps, box-shaped {box}, not box-shaped {nonbox}, undecided {undecided};"
-                  f" exact switches (integer multiple of Δd/d_max | (p/k)·Δd/d_max, k ≤ 9 | other):"
-                  f" encoding {mult['encoding']}, conflict {mult['conflict']}; {time.perf_counter() - t1:.1f} s",
-                  flush=True)
+            print(
+                f"  Δd={step}: {len(small)} maps, box-shaped {box}, not box-shaped {nonbox}, undecided {undecided};"
+                f" exact switches (integer multiple of Δd/d_max | (p/k)·Δd/d_max, k ≤ 9 | other):"
+                f" encoding {mult['encoding']}, conflict {mult['conflict']}; {time.perf_counter() - t1:.1f} s",
+                flush=True,
+            )
     print(machine_facts())
     print(f"wall time {time.perf_counter() - t0:.1f} s")
     if args.json:

@@ -34,9 +34,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
-from bench_emulator import DEFAULT_DAY, GRID, machine, pick_instance  # noqa: E402
-
 import dimod  # noqa: E402
+from bench_emulator import DEFAULT_DAY, GRID, machine, pick_instance  # noqa: E402
 
 from atmexp.embedding import find_embedding, target_graph  # noqa: E402
 from atmexp.embedding.chains import embedded_ising  # noqa: E402
@@ -48,8 +47,19 @@ TOKEN = "bench-token"
 
 
 def start_service(log: Path) -> tuple[subprocess.Popen, str]:
-    cmd = [sys.executable, "-m", "atmexp.sapi", "--port", "0", "--token", TOKEN, "--solvers", "chimera_c16",
-           "--log-level", "warning"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "atmexp.sapi",
+        "--port",
+        "0",
+        "--token",
+        TOKEN,
+        "--solvers",
+        "chimera_c16",
+        "--log-level",
+        "warning",
+    ]
     out = open(log, "w")
     proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, cwd=ROOT)
     deadline = time.monotonic() + 120
@@ -90,8 +100,14 @@ def main() -> int:
     instance, where = pick_instance(args.day, say=say)
     qubo = build_qubo(instance, grid=GRID, weights=PenaltyWeights())
     graph = target_graph("chimera_c16")
-    emb = find_embedding(source_graph(qubo.bqm.quadratic, qubo.bqm.variables), graph, target_name="chimera_c16",
-                         tries=1, timeout_s=60, seed=0)
+    emb = find_embedding(
+        source_graph(qubo.bqm.quadratic, qubo.bqm.variables),
+        graph,
+        target_name="chimera_c16",
+        tries=1,
+        timeout_s=60,
+        seed=0,
+    )
     if not emb.ok:
         raise SystemExit("the bench instance did not embed on C16")
     model = embedded_ising(qubo.bqm, emb.chains, graph, chain_strength=1.0)
@@ -110,27 +126,42 @@ def main() -> int:
                 rows = {}
                 for name, bqm, reads in (("model", model, args.reads), ("tiny", tiny, 10)):
                     t_local, ss_local = best(lambda b=bqm, r=reads: local.sample(b, num_reads=r), args.repeat)
-                    t_remote, ss_remote = best(lambda b=bqm, r=reads: resolved(remote.sample(b, num_reads=r)), args.repeat)
-                    rows[name] = {"reads": reads, "qubits": bqm.num_variables, "baseline_s": t_local,
-                                  "service_s": t_remote, "ratio": t_remote / t_local,
-                                  "overhead_ms": (t_remote - t_local) * 1e3,
-                                  "min_energy_baseline": float(ss_local.first.energy),
-                                  "min_energy_service": float(ss_remote.first.energy),
-                                  "qpu_access_time_s": ss_remote.info["timing"]["qpu_access_time"] / 1e6}
+                    t_remote, ss_remote = best(
+                        lambda b=bqm, r=reads: resolved(remote.sample(b, num_reads=r)), args.repeat
+                    )
+                    rows[name] = {
+                        "reads": reads,
+                        "qubits": bqm.num_variables,
+                        "baseline_s": t_local,
+                        "service_s": t_remote,
+                        "ratio": t_remote / t_local,
+                        "overhead_ms": (t_remote - t_local) * 1e3,
+                        "min_energy_baseline": float(ss_local.first.energy),
+                        "min_energy_service": float(ss_remote.first.energy),
+                        "qpu_access_time_s": ss_remote.info["timing"]["qpu_access_time"] / 1e6,
+                    }
         finally:
             proc.terminate()
             proc.wait(timeout=30)
-    result = {"instance": where, "logical_qubits": qubo.num_logical_qubits, "physical_qubits": emb.physical_qubits,
-              "repeat": args.repeat, "baseline": "QpuEmulatorSampler in process, same embedded model",
-              "calls": rows, "machine": {**machine(), "platform": os.uname().release}}
+    result = {
+        "instance": where,
+        "logical_qubits": qubo.num_logical_qubits,
+        "physical_qubits": emb.physical_qubits,
+        "repeat": args.repeat,
+        "baseline": "QpuEmulatorSampler in process, same embedded model",
+        "calls": rows,
+        "machine": {**machine(), "platform": os.uname().release},
+    }
     if args.json:
         print(json.dumps(result, indent=1))
         return 0
     for name, r in rows.items():
-        say(f"{name}: {r['qubits']} qubits, {r['reads']} reads: baseline {r['baseline_s']:.3f} s, service "
+        say(
+            f"{name}: {r['qubits']} qubits, {r['reads']} reads: baseline {r['baseline_s']:.3f} s, service "
             f"{r['service_s']:.3f} s, ratio {r['ratio']:.2f}, overhead {r['overhead_ms']:.0f} ms; lowest energy "
             f"{r['min_energy_baseline']:.4g} / {r['min_energy_service']:.4g}; emulated qpu_access_time "
-            f"{r['qpu_access_time_s']:.3f} s")
+            f"{r['qpu_access_time_s']:.3f} s"
+        )
     say(f"machine: {json.dumps(result['machine'])}")
     return 0
 

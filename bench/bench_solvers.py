@@ -49,14 +49,15 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 import dimod  # noqa: E402
 import dwave.samplers  # noqa: E402
-from bench_emulator import cpu_model, pick_instance as _pick  # noqa: E402  (the same instance)
 import scipy  # noqa: E402
+from bench_emulator import cpu_model  # noqa: E402  (the same instance)
+from bench_emulator import pick_instance as _pick  # noqa: E402
 from dwave.samplers import SimulatedAnnealingSampler, TabuSampler  # noqa: E402
 
+from atmexp._numba import numba  # noqa: E402
 from atmexp.exact import solve_delays  # noqa: E402
 from atmexp.exact.reference import resolve_reference  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo  # noqa: E402
-from atmexp._numba import numba  # noqa: E402
 from atmexp.solvers.pt_icm import DEFAULTS, PtIcmSampler, compile_kernels  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
@@ -66,6 +67,8 @@ GRID = DelayGrid(delay_step=6, max_delay=18)
 def pick_instance(day: Path):
     """bench/bench_emulator.py's instance."""
     return _pick(day, say=lambda *a, **k: None)
+
+
 RTOL = 1e-9  # atmexp.metrics.success.ENERGY_RTOL
 
 
@@ -123,8 +126,9 @@ def main() -> int:
     ap.add_argument("--day", type=Path, default=DEFAULT_DAY)
     ap.add_argument("--reads", type=int, default=200)
     ap.add_argument("--probe-reads", type=int, default=20)
-    ap.add_argument("--budget-ms", type=float, default=None,
-                    help="wall time per read to match (default: pt_icm's at its defaults)")
+    ap.add_argument(
+        "--budget-ms", type=float, default=None, help="wall time per read to match (default: pt_icm's at its defaults)"
+    )
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=3, help="each timing is the best of this many identical calls")
     ap.add_argument("--exact-timeout", type=float, default=120.0)
@@ -132,12 +136,22 @@ def main() -> int:
     args = ap.parse_args()
     say = (lambda *a: None) if args.json else print
 
-    machine = {"cpu": cpu_model(), "logical_cores": os.cpu_count(), "python": platform.python_version(),
-               "numpy": np.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
-               "dimod": dimod.__version__, "dwave_samplers": dwave.samplers.__version__, "threads_per_solver": 1}
-    say(f"machine: {machine['cpu']}; {machine['logical_cores']} logical cores; Python {machine['python']}; "
+    machine = {
+        "cpu": cpu_model(),
+        "logical_cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "dimod": dimod.__version__,
+        "dwave_samplers": dwave.samplers.__version__,
+        "threads_per_solver": 1,
+    }
+    say(
+        f"machine: {machine['cpu']}; {machine['logical_cores']} logical cores; Python {machine['python']}; "
         f"numpy {machine['numpy']}; scipy {machine['scipy']}; numba {machine['numba']}; dimod {machine['dimod']}; "
-        f"dwave-samplers {machine['dwave_samplers']}; every solver on one thread")
+        f"dwave-samplers {machine['dwave_samplers']}; every solver on one thread"
+    )
     jit = compile_kernels()
     say(f"pt_icm kernels: first call {jit:.2f} s (JIT compile, or load from numba's cache)")
 
@@ -145,19 +159,33 @@ def main() -> int:
     q = build_qubo(inst, grid=GRID, weights=PenaltyWeights())
     bqm = q.bqm
     t0 = time.perf_counter()
-    ref = resolve_reference(q, solve_delays(inst, grid=GRID, timeout_s=args.exact_timeout),
-                            max_qubo_variables=10_000, timeout_s=args.exact_timeout)
+    ref = resolve_reference(
+        q,
+        solve_delays(inst, grid=GRID, timeout_s=args.exact_timeout),
+        max_qubo_variables=10_000,
+        timeout_s=args.exact_timeout,
+    )
     known = ref.label in ("certified", "exact_qubo")
-    instance = {"source": source, "num_flights": inst.num_flights, "num_conflicts": inst.num_conflicts,
-                "logical_qubits": q.num_logical_qubits, "couplers": bqm.num_interactions,
-                "reference": ref.label, "reference_energy": ref.energy if known else None,
-                "optimal_total_delay": ref.total_delay}
-    say(f"instance: {source}: N_f={inst.num_flights}, N_c={inst.num_conflicts}, {q.num_logical_qubits} logical "
+    instance = {
+        "source": source,
+        "num_flights": inst.num_flights,
+        "num_conflicts": inst.num_conflicts,
+        "logical_qubits": q.num_logical_qubits,
+        "couplers": bqm.num_interactions,
+        "reference": ref.label,
+        "reference_energy": ref.energy if known else None,
+        "optimal_total_delay": ref.total_delay,
+    }
+    say(
+        f"instance: {source}: N_f={inst.num_flights}, N_c={inst.num_conflicts}, {q.num_logical_qubits} logical "
         f"qubits, {bqm.num_interactions} couplers; reference {ref.label} E*={ref.energy} "
-        f"(delay optimum {ref.status}, total delay {ref.total_delay}; {time.perf_counter() - t0:.1f} s)")
+        f"(delay optimum {ref.status}, total delay {ref.total_delay}; {time.perf_counter() - t0:.1f} s)"
+    )
 
-    runners = {name: Runner(bqm, name, knob, args.repeat)
-               for name, knob in (("pt_icm", "num_sweeps"), ("sa", "num_sweeps"), ("tabu", "timeout_ms"))}
+    runners = {
+        name: Runner(bqm, name, knob, args.repeat)
+        for name, knob in (("pt_icm", "num_sweeps"), ("sa", "num_sweeps"), ("tabu", "timeout_ms"))
+    }
     knobs = {"pt_icm": DEFAULTS["num_sweeps"], "sa": 1000, "tabu": 10}
     probes: dict[str, list] = {}
     if args.budget_ms is None:
@@ -184,38 +212,69 @@ def main() -> int:
             p = float(ss.record.num_occurrences[hits].sum()) / args.reads
         else:
             p = None
-        row = {runner.knob_name: knobs[name], "reads": args.reads, "wall_time_per_read_s": t_read,
-               "best_energy": best, "success_share": p,
-               "tts99_wall_s": None if p is None or p == 0 else tts99(p, t_read),
-               "probes": [{runner.knob_name: k, "wall_time_per_read_s": t} for k, t in probes.get(name, [])]}
+        row = {
+            runner.knob_name: knobs[name],
+            "reads": args.reads,
+            "wall_time_per_read_s": t_read,
+            "best_energy": best,
+            "success_share": p,
+            "tts99_wall_s": None if p is None or p == 0 else tts99(p, t_read),
+            "probes": [{runner.knob_name: k, "wall_time_per_read_s": t} for k, t in probes.get(name, [])],
+        }
         if name == "pt_icm":
             info = ss.info["pt_icm"]
-            row |= {key: info[key] for key in ("num_temperatures", "betas", "icm_temperatures", "icm_moves_per_read",
-                                              "icm_mean_cluster_size", "swap_acceptance", "energy_scale")
-                    if key in info}
+            row |= {
+                key: info[key]
+                for key in (
+                    "num_temperatures",
+                    "betas",
+                    "icm_temperatures",
+                    "icm_moves_per_read",
+                    "icm_mean_cluster_size",
+                    "swap_acceptance",
+                    "energy_scale",
+                )
+                if key in info
+            }
             row["mean_kernel_time_per_read_s"] = info["wall_time_per_read_s"]
         results[name] = row
 
     if args.json:
-        print(json.dumps({"machine": machine, "jit_first_call_s": jit, "instance": instance,
-                          "budget_s": budget, "solvers": results}))
+        print(
+            json.dumps(
+                {
+                    "machine": machine,
+                    "jit_first_call_s": jit,
+                    "instance": instance,
+                    "budget_s": budget,
+                    "solvers": results,
+                }
+            )
+        )
         return 0
-    say(f"\n{args.reads} reads each, seed {args.seed}, best of {args.repeat} calls; p = share of reads at E*; TTS99 = t_read · R99 on wall clock\n")
+    say(
+        f"\n{args.reads} reads each, seed {args.seed}, best of {args.repeat} calls; p = share of reads at E*; TTS99 = t_read · R99 on wall clock\n"
+    )
     say(f"{'solver':8} {'knob':>18} {'t_read ms':>10} {'best E':>10} {'p':>7} {'TTS99 ms':>10}")
     for name, row in results.items():
         knob = f"{runners[name].knob_name}={row[runners[name].knob_name]}"
         p = "n/a" if row["success_share"] is None else f"{row['success_share']:.3f}"
         tts = row["tts99_wall_s"]
         tts = "n/a" if row["success_share"] is None else "inf" if tts is None else f"{tts * 1e3:.2f}"
-        say(f"{name:8} {knob:>18} {row['wall_time_per_read_s'] * 1e3:10.2f} {row['best_energy']:10.4f} {p:>7} "
-            f"{tts:>10}")
+        say(
+            f"{name:8} {knob:>18} {row['wall_time_per_read_s'] * 1e3:10.2f} {row['best_energy']:10.4f} {p:>7} {tts:>10}"
+        )
     pt = results["pt_icm"]
-    say(f"\npt_icm: betas {pt['betas'][0]:.3g}..{pt['betas'][-1]:.3g} ({len(pt['betas'])}, units of max|coef| = "
+    say(
+        f"\npt_icm: betas {pt['betas'][0]:.3g}..{pt['betas'][-1]:.3g} ({len(pt['betas'])}, units of max|coef| = "
         f"{pt['energy_scale']:.4g}), ICM at the {pt['icm_temperatures']} coldest: {pt['icm_moves_per_read']:.0f} "
         f"moves per read, mean cluster {pt['icm_mean_cluster_size']:.1f} sites; exchange acceptance "
-        f"{', '.join(f'{a:.2f}' for a in pt['swap_acceptance'])}")
+        f"{', '.join(f'{a:.2f}' for a in pt['swap_acceptance'])}"
+    )
     for name, row in results.items():
-        shown = ", ".join(f"{p[runners[name].knob_name]} → {p['wall_time_per_read_s'] * 1e3:.2f} ms" for p in row["probes"])
+        shown = ", ".join(
+            f"{p[runners[name].knob_name]} → {p['wall_time_per_read_s'] * 1e3:.2f} ms" for p in row["probes"]
+        )
         say(f"tuning {name}: {shown}")
     return 0
 

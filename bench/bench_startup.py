@@ -1,4 +1,4 @@
-"""Benchmark: how soon a cached single run starts its first stage (issue 16).
+"""Benchmark: how soon a cached single run starts its first stage.
 
 Usage::
 
@@ -80,12 +80,20 @@ def main() -> int:
         runs.append({**got, "exit_s": wall})
     bare = min(timed([sys.executable, "-c", "pass"])[2] for _ in range(args.repeat))
     imports = min(timed([sys.executable, "-c", "import atmexp.cli"])[2] for _ in range(args.repeat))
-    summary = {k: {"median": statistics.median(r[k] for r in runs), "min": min(r[k] for r in runs)}
-               for k in ("first_stage_s", "finished_s", "exit_s") if all(k in r for r in runs)}
-    out = {"overrides": args.overrides, "repeat": args.repeat, "runs": runs, **summary,
-           "python_bare_s": bare, "import_atmexp_cli_s": imports,
-           "machine": {"cpu": cpu_model(), "cores": os.cpu_count(),
-                       "python": platform.python_version()}}
+    summary = {
+        k: {"median": statistics.median(r[k] for r in runs), "min": min(r[k] for r in runs)}
+        for k in ("first_stage_s", "finished_s", "exit_s")
+        if all(k in r for r in runs)
+    }
+    out = {
+        "overrides": args.overrides,
+        "repeat": args.repeat,
+        "runs": runs,
+        **summary,
+        "python_bare_s": bare,
+        "import_atmexp_cli_s": imports,
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version()},
+    }
     if args.json:
         print(json.dumps(out, indent=2))
         return 0

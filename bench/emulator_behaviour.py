@@ -1,4 +1,4 @@
-"""Behaviour of ``solver=qpu_emulator`` on I_18 instances (issue 5, deliverable 4 (a)–(d)).
+"""Behaviour of ``solver=qpu_emulator`` on I_18 instances, in the parts listed below.
 
 Usage::
 
@@ -53,6 +53,7 @@ sys.path.insert(0, str(ROOT))
 from dwave.system import FixedEmbeddingComposite  # noqa: E402
 
 from atmexp.embedding import find_embedding, target_graph  # noqa: E402
+from atmexp.embedding.chain_breaks import chain_break_method  # noqa: E402
 from atmexp.embedding.chains import embedded_ising, resolve_chain_strength  # noqa: E402
 from atmexp.embedding.minor import source_graph  # noqa: E402
 from atmexp.exact import solve_delays  # noqa: E402
@@ -61,7 +62,6 @@ from atmexp.instances.generator import random_instance  # noqa: E402
 from atmexp.instances.instance import Instance  # noqa: E402
 from atmexp.metrics.success import is_optimal  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo, c_max  # noqa: E402
-from atmexp.embedding.chain_breaks import chain_break_method  # noqa: E402
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
@@ -73,27 +73,37 @@ OPT_GRID = (1.0, 0.5, 0.25)
 C_BINS = (0, 6, 10, 14, 20, 30, 45, math.inf)
 # Without a day: many small components and a long tail, up to the 50-flight / 104-conflict
 # instance of the study's Table II.
-STANDIN_SIZES = [(2, 1)] * 12 + [(2, 2)] * 4 + [(3, 2)] * 6 + [(3, 3)] * 3 + [(4, 4)] * 3 + [(4, 5)] * 2 + \
-    [(5, 5)] * 2 + [(6, 8)] * 2 + [(7, 10)] * 2 + [(8, 12), (9, 14), (10, 16), (12, 22), (14, 27), (16, 33),
-                                                   (19, 47), (24, 55), (30, 70), (50, 104)]
+STANDIN_SIZES = (
+    [(2, 1)] * 12
+    + [(2, 2)] * 4
+    + [(3, 2)] * 6
+    + [(3, 3)] * 3
+    + [(4, 4)] * 3
+    + [(4, 5)] * 2
+    + [(5, 5)] * 2
+    + [(6, 8)] * 2
+    + [(7, 10)] * 2
+    + [(8, 12), (9, 14), (10, 16), (12, 22), (14, 27), (16, 33), (19, 47), (24, 55), (30, 70), (50, 104)]
+)
 
 
 def instances(day: Path) -> tuple[str, list[Instance]]:
     if day.exists():
+        import hashlib
+
         from atmexp.conflicts.cluster import cluster_conflicts
         from atmexp.conflicts.detect import detect_raw_conflicts
         from atmexp.data.trajdata import read_trajdata
         from atmexp.instances.graph import components
-
-        import hashlib
 
         print(f"# day {day}: sha256 {hashlib.sha256(day.read_bytes()).hexdigest()}")
         traj, _ = read_trajdata(day)
         raw = detect_raw_conflicts(traj, max_delay=GRID.max_delay)
         comps = components(cluster_conflicts(raw, rule="study"), num_flights=traj.num_flights, name_prefix="day_")
         return f"{day.name}, components at d_max={GRID.max_delay}", [c.instance for c in comps]
-    insts = [random_instance(num_flights=nf, num_conflicts=nc, seed=100 + k)
-             for k, (nf, nc) in enumerate(STANDIN_SIZES)]
+    insts = [
+        random_instance(num_flights=nf, num_conflicts=nc, seed=100 + k) for k, (nf, nc) in enumerate(STANDIN_SIZES)
+    ]
     return "stand-in random instances (no shipped day found)", insts
 
 
@@ -111,13 +121,27 @@ class Prepared:
 def prepare(args: tuple[Instance, float]) -> Prepared:
     inst, exact_timeout = args
     q = build_qubo(inst, grid=GRID, weights=WEIGHTS)
-    ref = resolve_reference(q, solve_delays(inst, grid=GRID, timeout_s=exact_timeout),
-                            max_qubo_variables=10_000, timeout_s=exact_timeout)
+    ref = resolve_reference(
+        q, solve_delays(inst, grid=GRID, timeout_s=exact_timeout), max_qubo_variables=10_000, timeout_s=exact_timeout
+    )
     known = ref.label in ("certified", "exact_qubo")
-    emb = find_embedding(source_graph(q.bqm.quadratic, q.bqm.variables), target_graph(TARGET), target_name=TARGET,
-                         tries=3, timeout_s=30, seed=7)
-    return Prepared(inst, q.num_logical_qubits, emb.physical_qubits, emb.max_chain_length,
-                    ref.energy if known else None, ref.label, dict(emb.chains) if emb.ok else {})
+    emb = find_embedding(
+        source_graph(q.bqm.quadratic, q.bqm.variables),
+        target_graph(TARGET),
+        target_name=TARGET,
+        tries=3,
+        timeout_s=30,
+        seed=7,
+    )
+    return Prepared(
+        inst,
+        q.num_logical_qubits,
+        emb.physical_qubits,
+        emb.max_chain_length,
+        ref.energy if known else None,
+        ref.label,
+        dict(emb.chains) if emb.ok else {},
+    )
 
 
 def success(prep: Prepared, *, chain_strength: float, mode: str, reads: int, settings: dict, seed: int) -> dict:
@@ -129,8 +153,14 @@ def success(prep: Prepared, *, chain_strength: float, mode: str, reads: int, set
     qpu = QpuEmulatorSampler.for_target(TARGET, **settings)
     t0 = time.perf_counter()
     ss = FixedEmbeddingComposite(qpu, embedding=prep.chains).sample(
-        spin, num_reads=reads, annealing_time=20.0, chain_strength=cs, seed=seed,
-        chain_break_method=chain_break_method("minimize_energy", spin, prep.chains), chain_break_fraction=True)
+        spin,
+        num_reads=reads,
+        annealing_time=20.0,
+        chain_strength=cs,
+        seed=seed,
+        chain_break_method=chain_break_method("minimize_energy", spin, prep.chains),
+        chain_break_fraction=True,
+    )
     wall = time.perf_counter() - t0
     occ = ss.record.num_occurrences
     hits = is_optimal(ss.record.energy, prep.reference)
@@ -158,8 +188,10 @@ def print_bins(rows: list[tuple[float, float]], indent: str = "    ") -> list[di
     for lo, hi in zip(C_BINS[:-1], C_BINS[1:]):
         ps = [p for c, p in rows if lo <= c < hi]
         if ps:
-            print(f"{indent}C_max in [{lo}, {hi}): n={len(ps):>3} {quantiles(ps)} max {max(ps):.4g} "
-                  f"share p=0: {np.mean(np.asarray(ps) == 0):.2f}")
+            print(
+                f"{indent}C_max in [{lo}, {hi}): n={len(ps):>3} {quantiles(ps)} max {max(ps):.4g} "
+                f"share p=0: {np.mean(np.asarray(ps) == 0):.2f}"
+            )
             out.append({"lo": lo, "hi": hi, "n": len(ps), "median": float(np.median(ps)), "max": max(ps)})
     return out
 
@@ -187,8 +219,12 @@ def main() -> int:
     ap.add_argument("--reads", type=int, default=10_000)
     ap.add_argument("--parts", default="abcd")
     ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--max-flights", type=int, default=50,
-                    help="leave out larger components (the study's largest I_18 instance had 50 flights)")
+    ap.add_argument(
+        "--max-flights",
+        type=int,
+        default=50,
+        help="leave out larger components (the study's largest I_18 instance had 50 flights)",
+    )
     ap.add_argument("--exact-timeout", type=float, default=300.0)
     ap.add_argument("--noise-scales", default="0,0.5,2")
     ap.add_argument("--seed", type=int, default=2024)
@@ -199,16 +235,24 @@ def main() -> int:
     settings = parse_settings(args.set)
     shown = {**EmulatorSettings().to_dict(), **settings}
     print(f"# emulator settings: {json.dumps(shown)}")
-    print(f"# machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
-          f"reads {args.reads}, seed {args.seed}")
+    print(
+        f"# machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
+        f"reads {args.reads}, seed {args.seed}"
+    )
 
     t_all = time.perf_counter()
     source, insts = instances(args.day)
     big = [i for i in insts if i.num_flights > args.max_flights]
     insts = [i for i in insts if i.num_flights <= args.max_flights]
-    print(f"# instances: {source}: {len(insts)}"
-          + (f"; left out {len(big)} with more than {args.max_flights} flights "
-             f"({', '.join(str(i.num_flights) for i in big)})" if big else ""))
+    print(
+        f"# instances: {source}: {len(insts)}"
+        + (
+            f"; left out {len(big)} with more than {args.max_flights} flights "
+            f"({', '.join(str(i.num_flights) for i in big)})"
+            if big
+            else ""
+        )
+    )
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs) as pool:
         prepared = list(pool.map(prepare, [(i, args.exact_timeout) for i in insts]))
@@ -218,8 +262,10 @@ def main() -> int:
             why = "no embedding" if not p.chains else f"reference {p.reference_label}"
             print(f"# left out {p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}): {why}")
     labels = {lab: sum(p.reference_label == lab for p in preps) for lab in ("certified", "exact_qubo")}
-    print(f"# prepared {len(preps)} embeddable instances with an exact optimum ({labels}) "
-          f"in {time.perf_counter() - t0:.0f} s")
+    print(
+        f"# prepared {len(preps)} embeddable instances with an exact optimum ({labels}) "
+        f"in {time.perf_counter() - t0:.0f} s"
+    )
 
     def job(kind, key, prep, x, mode, extra=None):
         kw = dict(chain_strength=x, mode=mode, reads=args.reads, settings={**settings, **(extra or {})}, seed=args.seed)
@@ -231,8 +277,14 @@ def main() -> int:
         jobs += [job("abc", None, p, 1.0, "absolute") for p in preps]
     sweep_prep = None
     if "d" in parts and preps:
-        sweep_prep = min(preps, key=lambda p: (abs(p.instance.num_flights - 5) + abs(p.instance.num_conflicts - 5),
-                                               p.logical, p.instance.name))
+        sweep_prep = min(
+            preps,
+            key=lambda p: (
+                abs(p.instance.num_flights - 5) + abs(p.instance.num_conflicts - 5),
+                p.logical,
+                p.instance.name,
+            ),
+        )
         # The study showed one instance and said the shape is instance independent: check that
         # on every small instance too.
         swept = [sweep_prep] + [p for p in preps if 5 <= p.instance.num_flights <= 10 and p is not sweep_prep]
@@ -253,23 +305,40 @@ def main() -> int:
     for kind, key, p, kw, r in results:
         by_kind.setdefault(kind, []).append((key, p, kw, r))
 
-    rows = sorted(((p, r) for _, p, _, r in by_kind.get("abc", [])),
-                  key=lambda pr: (pr[0].logical, pr[0].instance.name))
+    rows = sorted(
+        ((p, r) for _, p, _, r in by_kind.get("abc", [])), key=lambda pr: (pr[0].logical, pr[0].instance.name)
+    )
     if rows:
         print("\n## per instance (J_F = -1 absolute)")
-        print(f"{'instance':>14} {'N_f':>4} {'N_c':>4} {'log':>4} {'phys':>5} {'chain':>5} {'ref':>10} {'C_max':>6} "
-              f"{'p':>8} {'cbf':>6} {'s':>6}")
+        print(
+            f"{'instance':>14} {'N_f':>4} {'N_c':>4} {'log':>4} {'phys':>5} {'chain':>5} {'ref':>10} {'C_max':>6} "
+            f"{'p':>8} {'cbf':>6} {'s':>6}"
+        )
         for p, r in rows:
             inst = p.instance
-            print(f"{inst.name[-14:]:>14} {inst.num_flights:>4} {inst.num_conflicts:>4} {p.logical:>4} {p.physical:>5}"
-                  f" {p.max_chain:>5} {p.reference_label:>10} {r['c_max']:>6.1f} {r['p']:>8.4f} "
-                  f"{r['chain_break_fraction']:>6.3f} {r['wall_s']:>6.1f}")
-        report["instances"] = [{"name": p.instance.name, "N_f": p.instance.num_flights, "N_c": p.instance.num_conflicts,
-                                "logical": p.logical, "physical": p.physical, "max_chain": p.max_chain,
-                                "reference": p.reference_label, **r} for p, r in rows]
+            print(
+                f"{inst.name[-14:]:>14} {inst.num_flights:>4} {inst.num_conflicts:>4} {p.logical:>4} {p.physical:>5}"
+                f" {p.max_chain:>5} {p.reference_label:>10} {r['c_max']:>6.1f} {r['p']:>8.4f} "
+                f"{r['chain_break_fraction']:>6.3f} {r['wall_s']:>6.1f}"
+            )
+        report["instances"] = [
+            {
+                "name": p.instance.name,
+                "N_f": p.instance.num_flights,
+                "N_c": p.instance.num_conflicts,
+                "logical": p.logical,
+                "physical": p.physical,
+                "max_chain": p.max_chain,
+                "reference": p.reference_label,
+                **r,
+            }
+            for p, r in rows
+        ]
         small = [r["p"] for p, r in rows if p.logical <= 40]
-        print(f"\n(a) instances with <= 40 logical qubits: {len(small)}; min p = {min(small, default=math.nan):.4g}; "
-              f"all p > 0: {all(x > 0 for x in small)}")
+        print(
+            f"\n(a) instances with <= 40 logical qubits: {len(small)}; min p = {min(small, default=math.nan):.4g}; "
+            f"all p > 0: {all(x > 0 for x in small)}"
+        )
         print("(b) p by N_f (J_F = -1):")
         by_nf: dict[int, list[float]] = {}
         for p, r in rows:
@@ -279,8 +348,11 @@ def main() -> int:
         report["by_nf"] = {nf: float(np.median(v)) for nf, v in by_nf.items()}
         nf_sorted = sorted(by_nf)
         med = [float(np.median(by_nf[nf])) for nf in nf_sorted]
-        rho = float(np.corrcoef(np.argsort(np.argsort(nf_sorted)), np.argsort(np.argsort(med)))[0, 1]) \
-            if len(med) > 2 else math.nan
+        rho = (
+            float(np.corrcoef(np.argsort(np.argsort(nf_sorted)), np.argsort(np.argsort(med)))[0, 1])
+            if len(med) > 2
+            else math.nan
+        )
         print(f"    Spearman correlation of median p with N_f: {rho:.2f}")
         print("(c) p by C_max (J_F = -1):")
         report["by_c_max"] = print_bins([(r["c_max"], r["p"]) for _, r in rows])
@@ -298,19 +370,30 @@ def main() -> int:
             k = int(np.argmax(ps))
             interior = 0 < k < len(ps) - 1 and ps[k] > ps[0] and ps[k] > ps[-1]
             interior_count += interior
-            head = (f"{p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}, "
-                    f"{p.logical} logical, {p.physical} physical qubits, max chain {p.max_chain})")
+            head = (
+                f"{p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}, "
+                f"{p.logical} logical, {p.physical} physical qubits, max chain {p.max_chain})"
+            )
             if p is sweep_prep:
                 print(f"\n(d) J_F sweep on {head}, the instance nearest the study's N_f = 5, N_c = 5")
                 print(f"{'J_F/max|c|':>11} {'J_F':>7} {'C_max':>6} {'cbf':>6} {'p':>8}")
                 for x, _, r in d:
-                    print(f"{-x:>11.3f} {-r['chain_strength']:>7.3f} {r['c_max']:>6.1f} "
-                          f"{r['chain_break_fraction']:>6.3f} {r['p']:>8.4f}")
-                print("    every instance with 5-10 flights (p at J_F/max|c| = " + ", ".join(f"-{x}" for x, *_ in d) + "):")
-            print(f"    {head}: optimum at -{d[k][0]} (p = {ps[k]:.4f}; ends {ps[0]:.4f}, {ps[-1]:.4f}); "
-                  f"interior: {interior}; " + " ".join(f"{v:.4f}" for v in ps))
-            report["jf_sweep"].append({"instance": name, "interior": interior,
-                                       "points": [{"relative": x, **r} for x, _, r in d]})
+                    print(
+                        f"{-x:>11.3f} {-r['chain_strength']:>7.3f} {r['c_max']:>6.1f} "
+                        f"{r['chain_break_fraction']:>6.3f} {r['p']:>8.4f}"
+                    )
+                print(
+                    "    every instance with 5-10 flights (p at J_F/max|c| = "
+                    + ", ".join(f"-{x}" for x, *_ in d)
+                    + "):"
+                )
+            print(
+                f"    {head}: optimum at -{d[k][0]} (p = {ps[k]:.4f}; ends {ps[0]:.4f}, {ps[-1]:.4f}); "
+                f"interior: {interior}; " + " ".join(f"{v:.4f}" for v in ps)
+            )
+            report["jf_sweep"].append(
+                {"instance": name, "interior": interior, "points": [{"relative": x, **r} for x, _, r in d]}
+            )
         print(f"    interior optimum on {interior_count} of {len(curves)} instances")
 
     if "o" in by_kind:
@@ -318,8 +401,9 @@ def main() -> int:
         for x, p, _, r in by_kind["o"]:
             if p.instance.name not in best or r["p"] > best[p.instance.name][1]["p"]:
                 best[p.instance.name] = (x, r)
-        print("\n(o) best p over J_F in {-1, -0.5, -0.25} x max|c| (the study's Fig. 16 protocol), "
-              "by C_max at that J_F:")
+        print(
+            "\n(o) best p over J_F in {-1, -0.5, -0.25} x max|c| (the study's Fig. 16 protocol), by C_max at that J_F:"
+        )
         report["optimal_jf_by_c_max"] = print_bins([(r["c_max"], r["p"]) for _, r in best.values()])
         counts = {x: sum(1 for bx, _ in best.values() if bx == x) for x in OPT_GRID}
         print(f"    J_F_opt counts: {counts}")

@@ -12,8 +12,11 @@ defaults:
   - solver: qpu_emulator
   - metrics: default
   - tracking: local
-  - override hydra/help: atmexp
   - _self_
+  # experiment=NAME (conf/experiment/NAME.yaml, `# @package _global_`): one of the study's sweeps.
+  # Last, after _self_, so that its values override the groups' and this file's.
+  - experiment: null
+  - override hydra/help: atmexp
 
 # Stage results (conflicts, instances, embeddings, exact optima) cached by fingerprint; null disables.
 cache_dir: ${project_root:}/outputs/cache
@@ -25,7 +28,6 @@ hydra:
     dir: ${project_root:}/outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
   sweep:
     dir: ${project_root:}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
-    subdir: ${hydra.job.num}
   callbacks:
     mlflow_sweep:
       _target_: atmexp.callbacks.MlflowSweepCallback

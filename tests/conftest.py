@@ -110,8 +110,14 @@ class SapiService:
 
     def env(self, cache: Path) -> dict[str, str]:
         """The Ocean environment that points a client at this service."""
-        return {"DWAVE_API_ENDPOINT": self.endpoint, "DWAVE_API_TOKEN": self.token, "DWAVE_CACHE_HOME": str(cache),
-                "DWAVE_CONFIG_FILE": "", "DWAVE_API_SOLVER": "", "DWAVE_PROFILE": ""}
+        return {
+            "DWAVE_API_ENDPOINT": self.endpoint,
+            "DWAVE_API_TOKEN": self.token,
+            "DWAVE_CACHE_HOME": str(cache),
+            "DWAVE_CONFIG_FILE": "",
+            "DWAVE_API_SOLVER": "",
+            "DWAVE_PROFILE": "",
+        }
 
     def stop(self) -> int:
         if self.proc.poll() is None:

@@ -53,6 +53,7 @@ def random_delays(inst: Instance, seed: int) -> ManoeuvreDelays:
 
 # ------------------------------------------------------------------ brute force from the definitions
 
+
 def path(inst: Instance, f: int) -> list[int]:
     ks = [k for k, pair in enumerate(inst.conflicts) if f in pair]
     return sorted(ks, key=lambda k: (inst.conflict_times[k][inst.conflicts[k].index(f)], k))
@@ -70,8 +71,10 @@ def propagate(inst: Instance, dep: dict, moved: dict, dl: ManoeuvreDelays) -> tu
 
 
 def real(inst: Instance, at: dict) -> list[bool]:
-    return [lo <= at[(i, k)] - at[(j, k)] <= hi
-            for k, ((i, j), (lo, hi)) in enumerate(zip(inst.conflicts, inst.forbidden_differences(DT)))]
+    return [
+        lo <= at[(i, k)] - at[(j, k)] <= hi
+        for k, ((i, j), (lo, hi)) in enumerate(zip(inst.conflicts, inst.forbidden_differences(DT)))
+    ]
 
 
 def brute_flexible(inst, dl, both=False):
@@ -139,6 +142,7 @@ KINDS = ("flexible", "both", "exclusive")
 
 # ------------------------------------------------------------------ tests
 
+
 def test_manoeuvre_geometry():
     # Legs of w / sin β replacing 2 w / tan β of track.
     for w, beta in ((30.0, 30.0), (10.0, 60.0), (30.0, 90.0), (5.0, 10.0)):
@@ -161,12 +165,22 @@ def test_speed_from_trajectories(tmp_path):
     # Flight 0 along the equator at 0.1° of longitude per minute, flight 1 at 0.2°: great-circle
     # 2πR·0.1/360 km per minute = 360.2 kt and twice that.
     n = 40
-    traj = Trajectories(flight=np.repeat([0, 1], n), minute=np.tile(np.arange(100, 100 + n), 2),
-                        latitude=np.zeros(2 * n), longitude=np.concatenate([0.1 * np.arange(n), 0.2 * np.arange(n)]),
-                        altitude=np.full(2 * n, 35000.0), names=("A", "B"))
+    traj = Trajectories(
+        flight=np.repeat([0, 1], n),
+        minute=np.tile(np.arange(100, 100 + n), 2),
+        latitude=np.zeros(2 * n),
+        longitude=np.concatenate([0.1 * np.arange(n), 0.2 * np.arange(n)]),
+        altitude=np.full(2 * n, 35000.0),
+        names=("A", "B"),
+    )
     path_ = write_trajdata(traj, tmp_path / "day.trajdata")
-    inst = Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((0, 0),), conflict_times=((110, 120),),
-                    source=f"{path_} d_max=6 component 0")
+    inst = Instance(
+        flights=(0, 1),
+        conflicts=((0, 1),),
+        time_limits=((0, 0),),
+        conflict_times=((110, 120),),
+        source=f"{path_} d_max=6 component 0",
+    )
     v0 = 2 * math.pi * 6371.21 * 0.1 / 360 * 60 / 1.852
     speeds = trajectory_speeds(traj, inst)
     assert speeds[(0, 0)] == pytest.approx(v0, rel=1e-6) and speeds[(1, 0)] == pytest.approx(2 * v0, rel=1e-6)
@@ -202,8 +216,13 @@ def test_exact_equals_brute_force(kind):
         assert res.total_delay == pytest.approx(want[0]) and check(kind, inst, res, problem) == []
         # The brute force's optimum, written as a resolution without the problem, passes the check.
         at, arrival = propagate(inst, want[1], want[2], dl)
-        mine = Resolution(departure=want[1], at_conflict=at, arrival_delay=arrival,
-                          manoeuvres=sum(want[2].values()), total_delay=float(want[0]))
+        mine = Resolution(
+            departure=want[1],
+            at_conflict=at,
+            arrival_delay=arrival,
+            manoeuvres=sum(want[2].values()),
+            total_delay=float(want[0]),
+        )
         assert check(kind, inst, mine, problem) == []
     assert solved >= 30
 
@@ -213,10 +232,12 @@ def test_relations_between_models():
     for seed in range(30):
         rng = np.random.default_rng(seed)
         nf = int(rng.integers(3, 7))
-        inst = random_instance(num_flights=nf, num_conflicts=int(rng.integers(nf - 1, nf + 3)), time_window=6,
-                               seed=100 + seed)
-        inst = replace(inst, conflict_times=tuple((int(rng.integers(0, 30)), int(rng.integers(0, 30)))
-                                                  for _ in inst.conflicts))
+        inst = random_instance(
+            num_flights=nf, num_conflicts=int(rng.integers(nf - 1, nf + 3)), time_window=6, seed=100 + seed
+        )
+        inst = replace(
+            inst, conflict_times=tuple((int(rng.integers(0, 30)), int(rng.integers(0, 30))) for _ in inst.conflicts)
+        )
         dl = ManoeuvreDelays.constant(inst, 3)
         dep = solve_delays(inst, grid=GRID)
         flex = flexible_problem(inst, GRID, dl).solve_exact()
@@ -233,11 +254,15 @@ def test_relations_between_models():
     assert strict["flexible<departure"] > 0 and strict["exclusive<departure"] > 0, strict
 
 
-TINY = [Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((0, 0),), conflict_times=((0, 0),)),
-        Instance(flights=(0, 1), conflicts=((0, 1), (0, 1)), time_limits=((-1, 0), (3, 4)),
-                 conflict_times=((0, 5), (9, 2))),
-        Instance(flights=(0, 1, 2), conflicts=((0, 1), (1, 2)), time_limits=((0, 0), (2, 2)),
-                 conflict_times=((0, 0), (5, 1)))]
+TINY = [
+    Instance(flights=(0, 1), conflicts=((0, 1),), time_limits=((0, 0),), conflict_times=((0, 0),)),
+    Instance(
+        flights=(0, 1), conflicts=((0, 1), (0, 1)), time_limits=((-1, 0), (3, 4)), conflict_times=((0, 5), (9, 2))
+    ),
+    Instance(
+        flights=(0, 1, 2), conflicts=((0, 1), (1, 2)), time_limits=((0, 0), (2, 2)), conflict_times=((0, 0), (5, 1))
+    ),
+]
 
 
 def all_values(problem):
@@ -246,8 +271,12 @@ def all_values(problem):
         yield dict(zip(keys, combo))
 
 
-TRIANGLE = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2), (1, 2)), time_limits=((0, 0),) * 3,
-                    conflict_times=((0, 0), (4, 0), (6, 6)))
+TRIANGLE = Instance(
+    flights=(0, 1, 2),
+    conflicts=((0, 1), (0, 2), (1, 2)),
+    time_limits=((0, 0),) * 3,
+    conflict_times=((0, 0), (4, 0), (6, 6)),
+)
 #: (instance, grid) small enough for the exact QUBO minimum (≤ 20-odd bits).
 QMIN = [(TINY[0], GRID), (TINY[1], DelayGrid(3, 3)), (TINY[2], DelayGrid(3, 3))]
 
@@ -307,8 +336,9 @@ def test_exact_qubo_minimum_decodes_to_the_optimum(kind, encoding):
         d = q.decode(np.array([[m.sample[b] for bits in q.flight_bits for b in bits]]))
         assert d.feasible[0] and d.total_delay[0] == pytest.approx(sol.total_delay)
         # The certificate's premise: the penalty part alone is ≥ 0 on every state, invalid ones too.
-        bare = problem.build_qubo(weights=PenaltyWeights(encoding=0.0, conflict=1.0, delay=0.0),
-                                  encoding=ENCODINGS.get(encoding)())
+        bare = problem.build_qubo(
+            weights=PenaltyWeights(encoding=0.0, conflict=1.0, delay=0.0), encoding=ENCODINGS.get(encoding)()
+        )
         assert qubo_minimum(bare.bqm).energy == pytest.approx(0.0, abs=1e-9)
 
 
@@ -330,8 +360,10 @@ def test_qubit_counts():
     nd = GRID.num_steps
     for kind, per_conflict in (("flexible", 2), ("both", 3), ("exclusive", 3)):
         problem = build(kind, inst, dl)
-        m = {f: {k: sum(dl[(f, k2)] for k2 in path(inst, f)[:path(inst, f).index(k)]) // 3 for k in path(inst, f)}
-             for f in inst.flights}
+        m = {
+            f: {k: sum(dl[(f, k2)] for k2 in path(inst, f)[: path(inst, f).index(k)]) // 3 for k in path(inst, f)}
+            for f in inst.flights
+        }
         sizes = [2 * nd + m[i][k] + m[j][k] + 1 for k, (i, j) in enumerate(inst.conflicts)]
         q = problem.build_qubo(weights=PenaltyWeights(), encoding=ENCODINGS.get("one_hot")())
         assert q.bqm.num_variables == inst.num_flights * (nd + 1) + per_conflict * inst.num_conflicts + sum(sizes)
@@ -341,8 +373,9 @@ def test_qubit_counts():
 @pytest.mark.parametrize("kind", KINDS)
 def test_check_resolution_rejects_corrupted(kind):
     # Conflict 0 is real at zero delays; conflict 1 (reached later by both flights) is not.
-    inst = Instance(flights=(0, 1), conflicts=((0, 1), (0, 1)), time_limits=((0, 0), (12, 12)),
-                    conflict_times=((0, 0), (10, 10)))
+    inst = Instance(
+        flights=(0, 1), conflicts=((0, 1), (0, 1)), time_limits=((0, 0), (12, 12)), conflict_times=((0, 0), (10, 10))
+    )
     dl = ManoeuvreDelays.constant(inst, 3)
     problem = build(kind, inst, dl)
     sol = problem.solve_exact()
@@ -353,8 +386,13 @@ def test_check_resolution_rejects_corrupted(kind):
 
     def res_of(dep, moved, **change):
         at, arrival = propagate(inst, dep, moved, dl)
-        base = Resolution(departure=dep, at_conflict=at, arrival_delay=arrival, manoeuvres=sum(moved.values()),
-                          total_delay=float(sum(arrival.values())))
+        base = Resolution(
+            departure=dep,
+            at_conflict=at,
+            arrival_delay=arrival,
+            manoeuvres=sum(moved.values()),
+            total_delay=float(sum(arrival.values())),
+        )
         return replace(base, **change)
 
     assert any("real and nobody" in w for w in check(kind, inst, res_of(zero, none), problem))
@@ -375,8 +413,16 @@ def test_registered_models_build_and_contain_departure_delays():
     inst = instance(7)
     for name in ("flexible_avoidance", "exclusive_avoidance"):
         model = MODELS.get(name)()
-        assert MODELS.meta(name)["contains_departure_delays"] is True
         problem = model.build(inst, GRID, model.Config(), delta_t=DT, dataset=None, cache=None)
+        # Contains departure delays: the departure-delay optimum with nobody manoeuvring is a
+        # feasible schedule of the model, at the same cost.
+        dep = solve_delays(inst, grid=GRID, delta_t=DT)
+        values = {v.key: 0 for v in problem.variables}
+        values.update({problem.d_key(f): d // GRID.delay_step for f, d in dep.delays.items()})
+        for row in problem.rows:
+            D = problem.D_key(row.k)
+            values[D] = row.const + sum(c * values[key] for key, c in row.terms if key != D)
+        assert problem.is_feasible(values) and problem.cost(values) == dep.total_delay
         assert problem.data["speed"] == "constant_480kt"
         assert {d for _, _, d in problem.data["manoeuvre_delays"]} == {3}
         sol = problem.solve_exact()

@@ -9,10 +9,10 @@ import pickle
 
 import numpy as np
 import pytest
+from conftest import FAST
 from mlflow.tracking import MlflowClient
 
 from atmexp.cache import DiskCache
-from conftest import FAST
 
 KEY = {"what": "a large value", "n": 200_000}
 
@@ -80,7 +80,9 @@ def test_repeated_run_hits_the_embedding_cache(cli, tmp_path):
     assert second.data.metrics["physical_qubits"] == first.data.metrics["physical_qubits"]
 
     def embedding(run):
-        return open(client.download_artifacts(run.info.run_id, "embedding.json", str(tmp_path / run.info.run_id))).read()
+        return open(
+            client.download_artifacts(run.info.run_id, "embedding.json", str(tmp_path / run.info.run_id))
+        ).read()
 
     (tmp_path / first.info.run_id).mkdir()
     (tmp_path / second.info.run_id).mkdir()

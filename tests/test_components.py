@@ -25,9 +25,19 @@ def _conflicts(rows, d_max=18):
     a = np.array(rows, dtype=np.int64).reshape(-1, 4)
     n = len(a)
     one = np.ones(n, dtype=np.int64)
-    return Conflicts(i=a[:, 0], j=a[:, 1], delta_min=a[:, 2], delta_max=a[:, 3], rows=one,
-                     parallel=np.zeros(n, dtype=bool), s_min=one * 0, s_max=one * 0,
-                     t_min=one * 0, t_max=one * 0, max_delay=d_max)
+    return Conflicts(
+        i=a[:, 0],
+        j=a[:, 1],
+        delta_min=a[:, 2],
+        delta_max=a[:, 3],
+        rows=one,
+        parallel=np.zeros(n, dtype=bool),
+        s_min=one * 0,
+        s_max=one * 0,
+        t_min=one * 0,
+        t_max=one * 0,
+        max_delay=d_max,
+    )
 
 
 ROWS = [
@@ -95,8 +105,9 @@ def test_components_of_a_detected_day_match_networkx():
         la += (50 + rng.normal(0, 1.5) + np.cumsum(rng.normal(0, 0.05, n))).tolist()
         lo += (-30 + rng.normal(0, 3) + np.cumsum(rng.normal(0.12, 0.03, n))).tolist()
         al += [float(rng.choice([35000, 36000, 37000]))] * n
-    traj = Trajectories(np.array(fl), np.array(mi), np.array(la), np.array(lo), np.array(al),
-                        tuple(map(str, range(60))))
+    traj = Trajectories(
+        np.array(fl), np.array(mi), np.array(la), np.array(lo), np.array(al), tuple(map(str, range(60)))
+    )
     conf = cluster_conflicts(detect_raw_conflicts(traj, max_delay=36))
     g = nx.Graph()
     g.add_edges_from(zip(conf.i.tolist(), conf.j.tolist()))
@@ -109,9 +120,11 @@ def test_components_of_a_detected_day_match_networkx():
     assert len(expected) >= 3
     for c in comps:
         members = set(c.flights)
-        mine = [(i, j, lo, hi) for i, j, lo, hi in
-                zip(conf.i.tolist(), conf.j.tolist(), conf.delta_min.tolist(), conf.delta_max.tolist())
-                if i in members]
+        mine = [
+            (i, j, lo, hi)
+            for i, j, lo, hi in zip(conf.i.tolist(), conf.j.tolist(), conf.delta_min.tolist(), conf.delta_max.tolist())
+            if i in members
+        ]
         assert sorted(mine) == [(*p, *t) for p, t in zip(c.instance.conflicts, c.instance.time_limits)]
 
 
@@ -165,8 +178,12 @@ def _h5(tmp_path, build, name="bad.h5"):
 
 def _good(fh, **over):
     g = fh.create_group("Instance")
-    data = {"flights": np.array([1, 2]), "conflicts": np.array([[1, 2]]),
-            "timeLimits": np.array([[0, 1]]), "delays": np.array([0, 3])}
+    data = {
+        "flights": np.array([1, 2]),
+        "conflicts": np.array([[1, 2]]),
+        "timeLimits": np.array([[0, 1]]),
+        "delays": np.array([0, 3]),
+    }
     data.update(over)
     for k, v in data.items():
         if v is not None:

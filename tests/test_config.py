@@ -12,8 +12,18 @@ from atmexp.config import config_dir, validate
 from atmexp.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[1]
-GROUPS = ["task", "dataset", "instance", "discretization", "encoding", "penalty", "embedding", "solver", "metrics",
-          "tracking"]
+GROUPS = [
+    "task",
+    "dataset",
+    "instance",
+    "discretization",
+    "encoding",
+    "penalty",
+    "embedding",
+    "solver",
+    "metrics",
+    "tracking",
+]
 
 
 def yaml_options(group: str) -> str:
@@ -95,9 +105,17 @@ def test_wrong_type_fails_at_composition(compose_cfg):
         (["embedding=fixed"], "embedding.path", "embedding.path="),
         (["embedding.chain_strength=-1"], "embedding.chain_strength", "J_F = -chain_strength"),
         (["task=replay"], "task.run_id", "task.run_id="),
-        (["embedding.target=chimera_c99"], "embedding.target", "chimera_c12, chimera_c16, pegasus_p16, zephyr_z15, solver_properties"),
+        (
+            ["embedding.target=chimera_c99"],
+            "embedding.target",
+            "chimera_c12, chimera_c16, pegasus_p16, zephyr_z15, solver_properties",
+        ),
         (["embedding.chain_break=vote"], "embedding.chain_break", "discard, majority_vote, minimize_energy"),
-        (["embedding.chain_strength_mode=scaled"], "embedding.chain_strength_mode", "absolute, relative, uniform_torque_compensation"),
+        (
+            ["embedding.chain_strength_mode=scaled"],
+            "embedding.chain_strength_mode",
+            "absolute, relative, uniform_torque_compensation",
+        ),
         (["penalty.delay_scale=hours"], "penalty.delay_scale", "normalized, minutes"),
         (["instance=file"], "instance.path", "instance.path="),
         (["instance=file", "instance.path=/no/such/file.h5"], "instance.path", "no such file"),
@@ -166,6 +184,50 @@ def test_emulator_settings_have_one_source(compose_cfg):
     for f in dataclasses.fields(EmulatorSettings):
         value = cfg.solver[f.name]
         assert (list(value) if isinstance(f.default, tuple) else value) == (
-            list(f.default) if isinstance(f.default, tuple) else f.default), f.name
+            list(f.default) if isinstance(f.default, tuple) else f.default
+        ), f.name
     yaml = (Path(config_dir()) / "solver" / "qpu_emulator.yaml").read_text()
     assert not any(f"\n{f.name}:" in yaml for f in dataclasses.fields(EmulatorSettings))
+
+
+def test_option_yamls_set_only_what_differs_from_their_schema():
+    """An option's YAML states its selector and the keys whose value differs from its schema's
+    default, nothing more: a default has one place, the schema."""
+    import yaml as pyyaml
+
+    from atmexp.config import GROUPS as SPECS
+
+    for group in SPECS:
+        for path in sorted((Path(config_dir()) / group.name).glob("*.yaml")):
+            data = pyyaml.safe_load(path.read_text())
+            schema = OmegaConf.to_container(OmegaConf.structured(group.schema_of(data.get(group.selector))))
+            restated = [k for k, v in data.items() if k not in ("defaults", group.selector) and schema.get(k) == v]
+            assert not restated, f"{group.name}/{path.name} restates its schema's defaults: {restated}"
+
+
+def test_experiment_is_a_declared_group(compose_cfg):
+    """experiment=NAME selects conf/experiment/NAME.yaml; the default run has none."""
+    from hydra.errors import MissingConfigException
+
+    assert compose_cfg().tracking.experiment == "atmexp"
+    assert compose_cfg(["experiment=fig04_degree"]).tracking.experiment == "fig04_degree"
+    with pytest.raises(MissingConfigException, match="experiment/nonsense"):
+        compose_cfg(["experiment=nonsense"])
+
+
+def test_older_experiment_spelling_becomes_the_group_override():
+    from atmexp.cli import experiment_as_group
+
+    argv = ["-m", "+experiment=fig14_jf_sweep,fig13_t99", "experiment_x=1", "tag=+experiment=x", "--cfg", "job"]
+    assert experiment_as_group(argv) == ["-m", "experiment=fig14_jf_sweep,fig13_t99", *argv[2:]]
+
+
+def test_cli_takes_experiment_either_way_and_names_the_options_of_a_typo(cli):
+    new = cli("experiment=fig04_degree", "--cfg", "job")
+    old = cli("+experiment=fig04_degree", "--cfg", "job")
+    assert new.returncode == 0 and old.returncode == 0, old.stderr[-2000:]
+    assert new.stdout == old.stdout and "experiment: fig04_degree" in new.stdout
+    bad = cli("experiment=nonsense")
+    assert bad.returncode != 0
+    offered = bad.stderr.split("Available options in 'experiment':")[1].split("Config search path")[0].split()
+    assert offered == sorted(p.stem for p in (Path(config_dir()) / "experiment").glob("*.yaml"))

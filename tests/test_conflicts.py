@@ -117,9 +117,12 @@ def test_antimeridian_and_workers():
     nf = traj.num_flights
     # plus one pair that straddles ±180° (about 7.6 km apart)
     traj = Trajectories(
-        np.r_[traj.flight, nf, nf + 1], np.r_[traj.minute, 900, 900],
-        np.r_[traj.latitude, 70.0, 70.0], np.r_[lon, 179.9, -179.9],
-        np.r_[traj.altitude, 35000.0, 35000.0], traj.names + ("X", "Y"),
+        np.r_[traj.flight, nf, nf + 1],
+        np.r_[traj.minute, 900, 900],
+        np.r_[traj.latitude, 70.0, 70.0],
+        np.r_[lon, 179.9, -179.9],
+        np.r_[traj.altitude, 35000.0, 35000.0],
+        traj.names + ("X", "Y"),
     )
     expected = brute_force(traj, 9)
     assert (nf, nf + 1, 900, 900) in expected
@@ -163,8 +166,11 @@ def _raw(rows, d_max=60):
 
 
 def _summary(c):
-    return list(zip(c.i.tolist(), c.j.tolist(), c.delta_min.tolist(), c.delta_max.tolist(),
-                    c.rows.tolist(), c.parallel.tolist()))
+    return list(
+        zip(
+            c.i.tolist(), c.j.tolist(), c.delta_min.tolist(), c.delta_max.tolist(), c.rows.tolist(), c.parallel.tolist()
+        )
+    )
 
 
 @pytest.mark.parametrize(
@@ -211,8 +217,10 @@ def _study_reference(rows):
 
 def test_study_rule_random_against_loop():
     rng = np.random.default_rng(3)
-    rows = {(int(i), int(i) + int(rng.integers(1, 3)), int(s), int(s) + int(rng.integers(-4, 5)))
-            for i, s in zip(rng.integers(0, 4, 600), rng.integers(0, 120, 600))}
+    rows = {
+        (int(i), int(i) + int(rng.integers(1, 3)), int(s), int(s) + int(rng.integers(-4, 5)))
+        for i, s in zip(rng.integers(0, 4, 600), rng.integers(0, 120, 600))
+    }
     assert _summary(cluster_conflicts(_raw(rows))) == _study_reference(rows)
 
 
@@ -274,8 +282,9 @@ def test_strict_rule_random_against_literal_definition():
         got = cluster_conflicts(_raw([(0, 1, s, t) for s, t in cells]), rule="strict")
         # Conflicts come out ordered by their first row, as the reference creates them.
         order = sorted(range(len(expected)), key=lambda k: min(expected[k]))
-        want = [(min(s - t for s, t in expected[k]), max(s - t for s, t in expected[k]), len(expected[k]))
-                for k in order]
+        want = [
+            (min(s - t for s, t in expected[k]), max(s - t for s, t in expected[k]), len(expected[k])) for k in order
+        ]
         assert list(zip(got.delta_min.tolist(), got.delta_max.tolist(), got.rows.tolist())) == want
 
 
@@ -315,11 +324,22 @@ def test_dataset_summary_against_independent_counts():
 def test_huge_minute_span_uses_the_unpacked_sort():
     # minutes 2**40 apart do not fit the packed int64 sort key; the lexsort path must agree
     day = random_day(8, d_max=6)
-    late = Trajectories(day.flight + day.num_flights, day.minute + 2**40, day.latitude, day.longitude,
-                        day.altitude, tuple(f"L{k}" for k in range(day.num_flights)))
-    both = Trajectories(np.r_[day.flight, late.flight], np.r_[day.minute, late.minute],
-                        np.r_[day.latitude, late.latitude], np.r_[day.longitude, late.longitude],
-                        np.r_[day.altitude, late.altitude], day.names + late.names)
+    late = Trajectories(
+        day.flight + day.num_flights,
+        day.minute + 2**40,
+        day.latitude,
+        day.longitude,
+        day.altitude,
+        tuple(f"L{k}" for k in range(day.num_flights)),
+    )
+    both = Trajectories(
+        np.r_[day.flight, late.flight],
+        np.r_[day.minute, late.minute],
+        np.r_[day.latitude, late.latitude],
+        np.r_[day.longitude, late.longitude],
+        np.r_[day.altitude, late.altitude],
+        day.names + late.names,
+    )
     raw = detect_raw_conflicts(both, max_delay=6)
     base = brute_force(day, 6)
     nf = day.num_flights

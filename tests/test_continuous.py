@@ -57,8 +57,14 @@ def grid_brute_force(inst: Instance, values, cap: int | None = None) -> int | No
 def tiny(seed: int) -> Instance:
     rng = np.random.default_rng(seed)
     nf = int(rng.integers(2, 5))
-    return random_instance(num_flights=nf, num_conflicts=int(rng.integers(nf - 1, 2 * nf)), time_window=6,
-                           max_spread=4, parallel_fraction=0.5, seed=seed)
+    return random_instance(
+        num_flights=nf,
+        num_conflicts=int(rng.integers(nf - 1, 2 * nf)),
+        time_window=6,
+        max_spread=4,
+        parallel_fraction=0.5,
+        seed=seed,
+    )
 
 
 @pytest.mark.parametrize("seed", range(10))

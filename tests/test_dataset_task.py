@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import networkx as nx
 import pytest
-
 from conftest import FAST
 from test_conflicts import brute_force, random_day
 
@@ -44,8 +43,18 @@ def test_dataset_stats_matches_brute_force(cli, day_file):
             assert f"{key}_dmax{d}" in m
     client = cli.client()
     figures = {a.path for a in client.list_artifacts(run.info.run_id, "figures")}
-    assert {f"figures/fig0{k}_{n}.png" for k, n in [(1, "map"), (2, "components"), (3, "size_histograms"),
-            (4, "degree"), (5, "alpha"), (6, "treewidth"), (7, "gamma")]} <= figures
+    assert {
+        f"figures/fig0{k}_{n}.png"
+        for k, n in [
+            (1, "map"),
+            (2, "components"),
+            (3, "size_histograms"),
+            (4, "degree"),
+            (5, "alpha"),
+            (6, "treewidth"),
+            (7, "gamma"),
+        ]
+    } <= figures
     top = {a.path for a in client.list_artifacts(run.info.run_id)}
     assert {"components.csv", "dataset_stats.csv", "comparison_with_study.csv"} <= top
 
@@ -54,8 +63,15 @@ def test_component_instance_runs(cli, day_file):
     traj, _ = read_trajdata(day_file)
     comps = sorted(nx.connected_components(graph_of(brute_force(traj, 18))), key=lambda c: (len(c), sorted(c)))
     k = len(comps) - 1
-    res = cli("dataset=trajdata", f"dataset.path={day_file}", "instance=component", "instance.max_delay=18",
-              f"instance.index={k}", "discretization.delay_step=6", *FAST)
+    res = cli(
+        "dataset=trajdata",
+        f"dataset.path={day_file}",
+        "instance=component",
+        "instance.max_delay=18",
+        f"instance.index={k}",
+        "discretization.delay_step=6",
+        *FAST,
+    )
     assert res.returncode == 0, res.stderr
     (run,) = cli.runs()
     assert run.info.status == "FINISHED"

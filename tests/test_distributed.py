@@ -12,9 +12,8 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from mlflow.tracking import MlflowClient
-
 from conftest import FAST
+from mlflow.tracking import MlflowClient
 
 
 def free_port() -> int:
@@ -28,10 +27,23 @@ def tracking_server(tmp_path):
     port = free_port()
     mlflow = Path(sys.executable).with_name("mlflow")
     proc = subprocess.Popen(
-        [str(mlflow), "server", "--backend-store-uri", f"sqlite:///{tmp_path / 'server.db'}",
-         "--artifacts-destination", str(tmp_path / "server-artifacts"), "--host", "127.0.0.1", "--port", str(port),
-         "--workers", "1"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
+        [
+            str(mlflow),
+            "server",
+            "--backend-store-uri",
+            f"sqlite:///{tmp_path / 'server.db'}",
+            "--artifacts-destination",
+            str(tmp_path / "server-artifacts"),
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--workers",
+            "1",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        cwd=tmp_path,
     )
     uri = f"http://127.0.0.1:{port}"
     deadline = time.time() + 90
@@ -51,14 +63,26 @@ def tracking_server(tmp_path):
 
 
 @pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
+@pytest.mark.e2e
 def test_submitit_local_sweep_against_tracking_server(tmp_path, tracking_server):
     cmd = [
-        sys.executable, "-m", "atmexp", "-m", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
-        "tracking=server", f"tracking.uri={tracking_server}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
-        "instance=random", "solver=sa", "discretization.delay_step=3,6", *FAST,
+        sys.executable,
+        "-m",
+        "atmexp",
+        "-m",
+        "hydra/launcher=submitit_local",
+        "hydra.launcher.timeout_min=10",
+        "tracking=server",
+        f"tracking.uri={tracking_server}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "instance=random",
+        "solver=sa",
+        "discretization.delay_step=3,6",
+        *FAST,
     ]
-    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600,
-                         env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    res = subprocess.run(
+        cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600, env={**os.environ, "PYTHONUNBUFFERED": "1"}
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     client = MlflowClient(tracking_server)
     exp = client.get_experiment_by_name("atmexp")

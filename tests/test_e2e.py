@@ -9,14 +9,29 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-
 from conftest import FAST
 
 METRICS = [
-    "success_probability", "r99", "t99_us", "c_max", "c_max_logical", "logical_qubits", "physical_qubits",
-    "max_chain_length", "chain_break_fraction", "optimal_total_delay", "best_total_delay", "feasible_fraction",
-    "num_flights", "num_conflicts", "time_instance_s", "time_qubo_s", "time_exact_s", "time_embedding_s",
-    "time_sampling_s", "time_metrics_s",
+    "success_probability",
+    "r99",
+    "t99_us",
+    "c_max",
+    "c_max_logical",
+    "logical_qubits",
+    "physical_qubits",
+    "max_chain_length",
+    "chain_break_fraction",
+    "optimal_total_delay",
+    "best_total_delay",
+    "feasible_fraction",
+    "num_flights",
+    "num_conflicts",
+    "time_instance_s",
+    "time_qubo_s",
+    "time_exact_s",
+    "time_embedding_s",
+    "time_sampling_s",
+    "time_metrics_s",
 ]
 
 
@@ -51,7 +66,9 @@ def test_single_run_records_everything(cli):
 
     ss = dimod.SampleSet.from_serializable(json.loads(gzip.decompress(local.read_bytes())))
     assert int(ss.record.num_occurrences.sum()) == 200
-    emb = json.loads(Path(client.download_artifacts(run.info.run_id, "embedding.json", str(cli.tmp / "dl"))).read_text())
+    emb = json.loads(
+        Path(client.download_artifacts(run.info.run_id, "embedding.json", str(cli.tmp / "dl"))).read_text()
+    )
     assert emb["physical_qubits"] == run.data.metrics["physical_qubits"]
 
 
@@ -92,8 +109,11 @@ def test_old_layout_hdf5_instance(cli, tmp_path):
 
 def test_joblib_multirun_2x2_one_parent_four_children(cli):
     res = cli(
-        "solver.num_reads=100,200", "discretization.delay_step=3,6", "hydra/launcher=joblib",
-        *[o for o in FAST if not o.startswith("solver.num_reads")], multirun=True,
+        "solver.num_reads=100,200",
+        "discretization.delay_step=3,6",
+        "hydra/launcher=joblib",
+        *[o for o in FAST if not o.startswith("solver.num_reads")],
+        multirun=True,
     )
     assert res.returncode == 0, res.stderr
     runs = cli.runs()
@@ -145,12 +165,24 @@ def test_other_encodings_on_a_study_instance_reach_the_brute_force_optimum(cli, 
     path = tmp_path / "unseen.h5"
     _study_hdf5(path, flights, conflicts, limits, np.arange(0, 19, 3))
     grid = range(0, 19, 3)
-    optimum = min(sum(d) for d in itertools.product(grid, repeat=4)
-                  if all(not (-3 - hi + 1 <= d[flights.index(i)] - d[flights.index(j)] <= 3 - lo - 1)
-                         for (i, j), (lo, hi) in zip(conflicts, limits)))
+    optimum = min(
+        sum(d)
+        for d in itertools.product(grid, repeat=4)
+        if all(
+            not (-3 - hi + 1 <= d[flights.index(i)] - d[flights.index(j)] <= 3 - lo - 1)
+            for (i, j), (lo, hi) in zip(conflicts, limits)
+        )
+    )
     for encoding, bits in (("domain_wall", 6), ("binary", 3)):
-        res = cli(f"encoding={encoding}", "solver=sa", "solver.num_reads=1000", "instance=file",
-                  f"instance.path={path}", "discretization.delay_step=3", "metrics.bootstrap_resamples=100")
+        res = cli(
+            f"encoding={encoding}",
+            "solver=sa",
+            "solver.num_reads=1000",
+            "instance=file",
+            f"instance.path={path}",
+            "discretization.delay_step=3",
+            "metrics.bootstrap_resamples=100",
+        )
         assert res.returncode == 0, res.stderr
         (run,) = [r for r in cli.runs() if r.data.tags.get("encoding") == encoding]
         m = run.data.metrics
@@ -169,7 +201,9 @@ def test_replay_task_rescores_a_run_offline(cli):
     assert res.returncode == 0, res.stderr
     (replay,) = [r for r in cli.runs() if r.info.run_id != original.info.run_id]
     assert replay.info.status == "FINISHED" and replay.data.tags["replay_of"] == original.info.run_id
-    assert replay.data.tags["device_kind"] == "simulated" and replay.data.tags["replay_chain_break"] == "minimize_energy"
+    assert (
+        replay.data.tags["device_kind"] == "simulated" and replay.data.tags["replay_chain_break"] == "minimize_energy"
+    )
     for key in ("success_probability", "best_total_delay", "optimal_total_delay", "logical_qubits", "physical_qubits"):
         assert replay.data.metrics[key] == original.data.metrics[key], key
     res = cli("task=replay", f"task.run_id={original.info.run_id}", "embedding.chain_break=discard")

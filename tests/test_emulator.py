@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import dimod
 import dimod.testing
 import dwave_networkx as dnx
@@ -13,13 +12,13 @@ from dwave.samplers import SimulatedAnnealingSampler
 from dwave.system import FixedEmbeddingComposite
 from dwave.system.testing import MockDWaveSampler
 
+from atmexp.embedding.chain_breaks import chain_break_method
 from atmexp.embedding.minor import find_embedding, source_graph
 from atmexp.exact import solve_delays
 from atmexp.exact.reference import reference_from_delays
 from atmexp.instances.generator import random_instance
 from atmexp.metrics.success import is_optimal
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
-from atmexp.embedding.chain_breaks import chain_break_method
 from atmexp.solvers.emulator import QpuEmulatorSampler, auto_scale_factor
 
 CHIMERA = dnx.chimera_graph(2)  # 32 qubits, bipartite
@@ -30,8 +29,9 @@ def random_bqm(graph: nx.Graph, *, seed: int, vartype=dimod.SPIN, density: float
     rng = np.random.default_rng(seed)
     edges = [e for e in graph.edges if rng.random() < density]
     nodes = sorted({v for e in edges for v in e})
-    return dimod.BinaryQuadraticModel({v: rng.uniform(-1, 1) for v in nodes},
-                                      {e: rng.uniform(-1, 1) for e in edges}, rng.uniform(-1, 1), vartype)
+    return dimod.BinaryQuadraticModel(
+        {v: rng.uniform(-1, 1) for v in nodes}, {e: rng.uniform(-1, 1) for e in edges}, rng.uniform(-1, 1), vartype
+    )
 
 
 def hit_rate(ss: dimod.SampleSet, energy: float) -> float:
@@ -70,7 +70,8 @@ def test_non_bipartite_hardware_and_precision_info():
     assert numpy_info["num_spin_colours"] > 2 and numpy_info["sweep_order"] == "colour classes"
     assert info["c_max_programmed"] == pytest.approx(c_max(bqm))  # C_max is scale-invariant
     assert info["noise_to_min_coefficient"] == pytest.approx(
-        (1 / 30) / min(info["min_abs_h_programmed"], info["min_abs_j_programmed"]))
+        (1 / 30) / min(info["min_abs_h_programmed"], info["min_abs_j_programmed"])
+    )
 
 
 def test_empty_model_and_raw_answer_mode():
@@ -106,19 +107,23 @@ def test_deterministic_given_seed():
     # A constructor seed makes a sequence of unseeded calls reproducible.
     s1, s2 = QpuEmulatorSampler(CHIMERA, seed=5), QpuEmulatorSampler(CHIMERA, seed=5)
     for _ in range(2):
-        assert np.array_equal(s1.sample(bqm, num_reads=10, answer_mode="raw").record.sample,
-                              s2.sample(bqm, num_reads=10, answer_mode="raw").record.sample)
+        assert np.array_equal(
+            s1.sample(bqm, num_reads=10, answer_mode="raw").record.sample,
+            s2.sample(bqm, num_reads=10, answer_mode="raw").record.sample,
+        )
 
 
 @pytest.mark.parametrize("refresh", ["read", "programming", "call"])
 def test_noise_modes_are_deterministic_and_differ_from_noiseless(refresh):
     bqm = random_bqm(CHIMERA, seed=9)
-    qpu = QpuEmulatorSampler(CHIMERA, noise_refresh=refresh, reads_per_programming=10, batch_size=8,
-                             noise_h_sigma=0.5, noise_j_sigma=0.5)
+    qpu = QpuEmulatorSampler(
+        CHIMERA, noise_refresh=refresh, reads_per_programming=10, batch_size=8, noise_h_sigma=0.5, noise_j_sigma=0.5
+    )
     a, b = (qpu.sample(bqm, num_reads=30, seed=4, annealing_time=2.0, answer_mode="raw") for _ in range(2))
     assert np.array_equal(a.record.sample, b.record.sample)
-    quiet = QpuEmulatorSampler(CHIMERA, batch_size=8, **QUIET).sample(bqm, num_reads=30, seed=4, annealing_time=2.0,
-                                                                   answer_mode="raw")
+    quiet = QpuEmulatorSampler(CHIMERA, batch_size=8, **QUIET).sample(
+        bqm, num_reads=30, seed=4, annealing_time=2.0, answer_mode="raw"
+    )
     assert not np.array_equal(a.record.sample, quiet.record.sample)
 
 
@@ -144,16 +149,23 @@ def test_auto_scale_factor():
 
 
 def test_timing_model():
-    qpu = QpuEmulatorSampler(CHIMERA, seed=0, readout_time_us=100.0, delay_between_reads_us=20.0,
-                             programming_time_us=9000.0, programming_thermalization_us=1000.0)
+    qpu = QpuEmulatorSampler(
+        CHIMERA,
+        seed=0,
+        readout_time_us=100.0,
+        delay_between_reads_us=20.0,
+        programming_time_us=9000.0,
+        programming_thermalization_us=1000.0,
+    )
     ss = qpu.sample(random_bqm(CHIMERA, seed=7), num_reads=25, annealing_time=50.0)
     t = ss.info["timing"]
     assert t["qpu_anneal_time_per_sample"] == 50.0
     assert t["qpu_sampling_time"] == pytest.approx(25 * (50.0 + 100.0 + 20.0))
     assert t["qpu_programming_time"] == pytest.approx(10000.0)
     assert t["qpu_access_time"] == pytest.approx(10000.0 + t["qpu_sampling_time"])
-    t = qpu.sample(random_bqm(CHIMERA, seed=7), num_reads=2, readout_thermalization=5.0,
-                   programming_thermalization=0.0).info["timing"]
+    t = qpu.sample(
+        random_bqm(CHIMERA, seed=7), num_reads=2, readout_thermalization=5.0, programming_thermalization=0.0
+    ).info["timing"]
     assert t["qpu_delay_time_per_sample"] == 25.0 and t["qpu_programming_time"] == 9000.0
     info = ss.info["emulator"]
     assert info["device_kind"] == "simulated"
@@ -232,8 +244,9 @@ def one_hot_embedded():
     q = build_qubo(inst, grid=grid, weights=PenaltyWeights())
     ref = reference_from_delays(q, solve_delays(inst, grid=grid))
     target = dnx.chimera_graph(6)
-    emb = find_embedding(source_graph(q.bqm.quadratic, q.bqm.variables), target, target_name="chimera_6",
-                         tries=1, timeout_s=20, seed=1)
+    emb = find_embedding(
+        source_graph(q.bqm.quadratic, q.bqm.variables), target, target_name="chimera_6", tries=1, timeout_s=20, seed=1
+    )
     assert emb.ok and ref.certified
     return q, ref, target, dict(emb.chains)
 
@@ -241,8 +254,11 @@ def one_hot_embedded():
 def p_embedded(child, q, ref, chains, reads: int) -> float:
     spin = q.bqm.spin
     ss = FixedEmbeddingComposite(child, embedding=chains).sample(
-        spin, num_reads=reads, chain_strength=1.0,
-        chain_break_method=chain_break_method("minimize_energy", spin, chains))
+        spin,
+        num_reads=reads,
+        chain_strength=1.0,
+        chain_break_method=chain_break_method("minimize_energy", spin, chains),
+    )
     return float(ss.record.num_occurrences[is_optimal(ss.record.energy, ref.energy)].sum()) / reads
 
 
@@ -251,9 +267,15 @@ def test_under_fixed_embedding_beats_single_spin_annealing(one_hot_embedded):
     qpu = QpuEmulatorSampler(target, topology_type="chimera", topology_shape=(6, 6, 4), seed=3)
     p_emulator = p_embedded(qpu, q, ref, chains, reads=500)
     sweeps = qpu.num_sweeps(20.0)
-    sa = MockDWaveSampler(nodelist=sorted(target.nodes), edgelist=sorted(target.edges), topology_type="chimera",
-                          topology_shape=[6, 6, 4], substitute_sampler=SimulatedAnnealingSampler(),
-                          substitute_kwargs={"num_sweeps": sweeps, "seed": 3}, parameter_warnings=False)
+    sa = MockDWaveSampler(
+        nodelist=sorted(target.nodes),
+        edgelist=sorted(target.edges),
+        topology_type="chimera",
+        topology_shape=[6, 6, 4],
+        substitute_sampler=SimulatedAnnealingSampler(),
+        substitute_kwargs={"num_sweeps": sweeps, "seed": 3},
+        parameter_warnings=False,
+    )
     p_sa = p_embedded(sa, q, ref, chains, reads=500)
     assert p_emulator > 0.05
     assert p_emulator > 4 * p_sa
@@ -264,8 +286,12 @@ def test_samples_do_not_depend_on_threads_or_batching(refresh):
     # Every read has its own random streams, so batches and threads only change the speed.
     bqm = random_bqm(CHIMERA, seed=3)
     kw = dict(noise_refresh=refresh, reads_per_programming=7, noise_h_sigma=0.2, noise_j_sigma=0.2)
-    runs = [QpuEmulatorSampler(CHIMERA, num_threads=t, batch_size=b, **kw).sample(
-        bqm, num_reads=45, seed=8, annealing_time=2.0, answer_mode="raw") for t, b in ((1, 128), (2, 8), (2, 13))]
+    runs = [
+        QpuEmulatorSampler(CHIMERA, num_threads=t, batch_size=b, **kw).sample(
+            bqm, num_reads=45, seed=8, annealing_time=2.0, answer_mode="raw"
+        )
+        for t, b in ((1, 128), (2, 8), (2, 13))
+    ]
     for other in runs[1:]:
         assert np.array_equal(runs[0].record.sample, other.record.sample)
     assert runs[1].info["emulator"]["threads"] == 2 and runs[0].info["emulator"]["kernel"] == "numba"
@@ -274,18 +300,21 @@ def test_samples_do_not_depend_on_threads_or_batching(refresh):
 def test_samples_do_not_depend_on_programmings_per_kernel_call(monkeypatch):
     # Several programmings share one kernel call, each with its own couplings over its own lanes;
     # one per call must give the same samples, and so must a call per batch of padded lanes.
-    import atmexp.solvers.emulator as emulator
+    import atmexp.solvers.emulator.compiled as compiled
+    from atmexp.solvers.emulator import EmulatorSettings
 
     bqm = random_bqm(CHIMERA, seed=5)
     kw = dict(reads_per_programming=9, noise_h_sigma=0.2, noise_j_sigma=0.3)
     runs = []
     for per_call in (1, 3, 100):
-        monkeypatch.setattr(emulator, "GROUP_BATCHES", per_call)
-        runs.append(QpuEmulatorSampler(CHIMERA, num_threads=2, **kw).sample(
-            bqm, num_reads=80, seed=2, annealing_time=2.0, answer_mode="raw").record.sample)
+        monkeypatch.setattr(compiled, "GROUP_BATCHES", per_call)
+        runs.append(
+            QpuEmulatorSampler(CHIMERA, num_threads=2, **kw)
+            .sample(bqm, num_reads=80, seed=2, annealing_time=2.0, answer_mode="raw")
+            .record.sample
+        )
     assert all(np.array_equal(runs[0], other) for other in runs[1:])
-    assert len(emulator._groups(emulator._batches(80, emulator.EmulatorSettings(**kw)), threads=2,
-                                per_read=False)) == 2
+    assert len(compiled._groups(compiled._batches(80, EmulatorSettings(**kw)), threads=2, per_read=False)) == 2
     assert not np.array_equal(runs[0][:40], runs[0][40:])
 
 
@@ -293,8 +322,10 @@ def test_compiled_kernel_agrees_with_the_numpy_reference(one_hot_embedded):
     # The same Markov chain with other random streams: p agrees within the reads' binomial error.
     q, ref, target, chains = one_hot_embedded
     reads = 4000
-    p = {kernel: p_embedded(QpuEmulatorSampler(target, seed=5, kernel=kernel), q, ref, chains, reads=reads)
-         for kernel in ("numba", "numpy")}
+    p = {
+        kernel: p_embedded(QpuEmulatorSampler(target, seed=5, kernel=kernel), q, ref, chains, reads=reads)
+        for kernel in ("numba", "numpy")
+    }
     sd = np.sqrt(p["numpy"] * (1 - p["numpy"]) / reads * 2)
     assert 0.05 < p["numpy"] < 0.95
     assert abs(p["numba"] - p["numpy"]) < 4 * sd, p
@@ -307,7 +338,7 @@ def test_unknown_kernel_lists_the_allowed_ones():
 
 @pytest.mark.parametrize("low", [-1, 0])
 def test_histogram_is_numpys_unique_of_rows(low):
-    from atmexp.solvers.emulator import _histogram
+    from atmexp.solvers.emulator.sampler import _histogram
 
     rng = np.random.default_rng(3)
     for width in (1, 7, 8, 9, 61):
@@ -330,9 +361,9 @@ def test_fma32_rounds_once():
     def fused(a, b, c):
         return fma32(a, b, c)
 
-    a, one = np.float32(1 + 2.0 ** -12), np.float32(1.0)
-    assert fused(a, a, -one) == np.float32(2.0 ** -11 + 2.0 ** -24)
-    assert a * a - one == np.float32(2.0 ** -11)
+    a, one = np.float32(1 + 2.0**-12), np.float32(1.0)
+    assert fused(a, a, -one) == np.float32(2.0**-11 + 2.0**-24)
+    assert a * a - one == np.float32(2.0**-11)
 
 
 @pytest.mark.parametrize("vartype", ["SPIN", "BINARY"])

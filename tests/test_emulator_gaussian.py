@@ -1,4 +1,4 @@
-"""The emulator's vectorised Box–Muller (:mod:`atmexp.solvers._gaussian`) gives the C library's
+"""The emulator's vectorised Box–Muller (:mod:`atmexp.solvers.emulator.gaussian`) gives the C library's
 float32 fields bit for bit: the polynomials' error bound checked on every input the generator can
 draw, the rounding test on hard cases, and a batch's start against the plain C-library loop."""
 
@@ -7,19 +7,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from atmexp.solvers import _emulator_kernel as kern
-from atmexp.solvers._gaussian import field_pair, field_pair_libm, log_poly, sincos_poly
 from atmexp._numba import numba
+from atmexp.solvers.emulator import kernel_numba as kern
+from atmexp.solvers.emulator.gaussian import field_pair, field_pair_libm, log_poly, sincos_poly
 
-# the bound _gaussian's rounding test relies on (its error term has 2^-40, 16× more)
-BOUND = 2.0 ** -44
+# the bound gaussian's rounding test relies on (its error term has 2^-40, 16× more)
+BOUND = 2.0**-44
 
 
 @numba.njit
 def _every_log(k):
     got, libm = np.empty(k.shape[0]), np.empty(k.shape[0])
     for t in range(k.shape[0]):
-        u1 = (np.float64(k[t]) + 1.0) * 2.0 ** -24
+        u1 = (np.float64(k[t]) + 1.0) * 2.0**-24
         got[t], libm[t] = log_poly(u1), np.log(u1)
     return got, libm
 
@@ -28,7 +28,7 @@ def _every_log(k):
 def _every_sincos(k):
     got, libm = np.empty((2, k.shape[0])), np.empty((2, k.shape[0]))
     for t in range(k.shape[0]):
-        x = 2.0 * np.pi * (np.float64(k[t]) * 2.0 ** -24)
+        x = 2.0 * np.pi * (np.float64(k[t]) * 2.0**-24)
         got[0, t], got[1, t] = sincos_poly(x)
         libm[0, t], libm[1, t] = np.sin(x), np.cos(x)
     return got, libm
@@ -41,12 +41,12 @@ def _relative_error(got, libm):
 
 
 def test_log_within_the_bound_on_every_u1():
-    got, libm = _every_log(np.arange(2 ** 24, dtype=np.int64))
+    got, libm = _every_log(np.arange(2**24, dtype=np.int64))
     assert _relative_error(got, libm) <= BOUND
 
 
 def test_sin_and_cos_within_the_bound_on_every_u2():
-    got, libm = _every_sincos(np.arange(2 ** 24, dtype=np.int64))
+    got, libm = _every_sincos(np.arange(2**24, dtype=np.int64))
     assert _relative_error(got[0], libm[0]) <= BOUND
     assert _relative_error(got[1], libm[1]) <= BOUND
 
@@ -65,8 +65,8 @@ def _pairs(ha, hb, u1, u2, sigma):
 def test_a_pair_is_the_c_librarys_unless_marked_unsure(case):
     rng = np.random.default_rng(7)
     m = 200_000
-    u1 = (rng.integers(0, 2 ** 24, m) + 1.0) * 2.0 ** -24
-    u2 = rng.integers(0, 2 ** 24, m) * 2.0 ** -24
+    u1 = (rng.integers(0, 2**24, m) + 1.0) * 2.0**-24
+    u2 = rng.integers(0, 2**24, m) * 2.0**-24
     sigma = 0.0 if case == "noiseless" else 0.05
     ha = rng.normal(size=m).astype(np.float32).astype(float)
     hb = rng.normal(size=m).astype(np.float32).astype(float)
@@ -110,8 +110,8 @@ def _start_with_libm(key, first_read, S, H, h, sigma_h, s0, s1, s2, s3):
     S[n, :] = 0.0
     for i in range(0, n, 2):
         for r in range(R):
-            u1 = (np.float64(kern._next24(s0, s1, s2, s3, r)) + 1.0) * 2.0 ** -24
-            u2 = np.float64(kern._next24(s0, s1, s2, s3, r)) * 2.0 ** -24
+            u1 = (np.float64(kern._next24(s0, s1, s2, s3, r)) + 1.0) * 2.0**-24
+            u2 = np.float64(kern._next24(s0, s1, s2, s3, r)) * 2.0**-24
             rad = sigma_h * np.sqrt(-2.0 * np.log(u1))
             H[i, r] = np.float32(h[i] + rad * np.cos(2.0 * np.pi * u2))
             if i + 1 < n:

@@ -1,7 +1,7 @@
 """The three encodings against their definitions, on every assignment of small cases.
 
 Reference values are worked out independently of atmexp's builder: delays and conflicts evaluated
-by loops over the grid, the encodings' states written out from MODEL.md §8, and the QUBO minimum by
+by loops over the grid, the encodings' states written out from docs/model.md §8, and the QUBO minimum by
 dimod's brute-force ExactSolver.
 """
 
@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from atmexp.exact.delay_maxsat import solve_delays
-from atmexp.exact.validity import certified_weights, infeasible_minimum, validity_map
+from atmexp.exact.infeasible import infeasible_minimum
+from atmexp.exact.validity import certified_weights, validity_map
 from atmexp.instances import Instance
 from atmexp.instances.generator import random_instance
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
@@ -32,12 +33,13 @@ def states(n):
 
 
 def conflicts_real(inst, delays):
-    return sum(lo <= delays[i] - delays[j] <= hi
-               for (i, j), (lo, hi) in zip(inst.conflicts, inst.forbidden_differences()))
+    return sum(
+        lo <= delays[i] - delays[j] <= hi for (i, j), (lo, hi) in zip(inst.conflicts, inst.forbidden_differences())
+    )
 
 
 def by_hand(name, a, nd):
-    """The bits of index a, written out from MODEL.md §8 (not from the encoding's code)."""
+    """The bits of index a, written out from docs/model.md §8 (not from the encoding's code)."""
     if name == "one_hot":
         return tuple(int(l == a) for l in range(nd + 1))
     if name == "domain_wall":
@@ -84,7 +86,9 @@ def _basis(label, assignment):
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_valid_assignments_cost_delay_plus_conflicts(name, seed):
-    inst = random_instance(num_flights=3, num_conflicts=4, time_window=6, max_spread=4, parallel_fraction=0.5, seed=seed)
+    inst = random_instance(
+        num_flights=3, num_conflicts=4, time_window=6, max_spread=4, parallel_fraction=0.5, seed=seed
+    )
     grid = DelayGrid(delay_step=3, max_delay=9)
     w = PenaltyWeights(encoding=1.5, conflict=0.7, delay=1.3)
     q = build_qubo(inst, grid=grid, weights=w, encoding=ENCODINGS.get(name)())
@@ -107,8 +111,9 @@ def test_qubit_counts(name):
 
 
 def test_one_hot_is_the_study_bqm():
-    """The one-hot BQM equals, coefficient for coefficient and in the same order, MODEL.md §4 built
+    """The one-hot BQM equals, coefficient for coefficient and in the same order, docs/model.md §4 built
     term by term (the builder atmexp had before encodings existed)."""
+
     def study(inst, grid):
         nd, step = grid.num_steps, grid.delay_step
         linear, quadratic, offset = {}, {}, 0.0
@@ -211,8 +216,9 @@ def brute_optimum(inst, grid):
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("seed", range(4))
 def test_certified_weights_make_the_qubo_minimum_the_delay_optimum(name, seed):
-    inst = random_instance(num_flights=3, num_conflicts=3 + seed % 2, time_window=6, max_spread=4,
-                           parallel_fraction=0.5, seed=10 + seed)
+    inst = random_instance(
+        num_flights=3, num_conflicts=3 + seed % 2, time_window=6, max_spread=4, parallel_fraction=0.5, seed=10 + seed
+    )
     grid = DelayGrid(delay_step=3, max_delay=9)
     enc = ENCODINGS.get(name)()
     cw = certified_weights(inst, grid=grid, encoding=enc)
@@ -250,9 +256,14 @@ class BruteParts:
     """E_feas and E_inf over every state, from unit-weight parts built by the encoding itself."""
 
     def __init__(self, inst, grid, enc):
-        self.q = {k: build_qubo(inst, grid=grid, weights=PenaltyWeights(**w), encoding=enc) for k, w in (
-            ("delay", dict(encoding=0.0, conflict=0.0)), ("encoding", dict(encoding=1.0, conflict=0.0, delay=0.0)),
-            ("conflict", dict(encoding=0.0, conflict=1.0, delay=0.0)))}
+        self.q = {
+            k: build_qubo(inst, grid=grid, weights=PenaltyWeights(**w), encoding=enc)
+            for k, w in (
+                ("delay", dict(encoding=0.0, conflict=0.0)),
+                ("encoding", dict(encoding=1.0, conflict=0.0, delay=0.0)),
+                ("conflict", dict(encoding=0.0, conflict=1.0, delay=0.0)),
+            )
+        }
         q = self.q["delay"]
         x = states(len(q.variables))
         self.terms = {k: p.bqm.energies((x, list(q.variables))) for k, p in self.q.items()}
@@ -278,12 +289,14 @@ def test_infeasible_minimum_and_validity_map_equal_brute_force(name):
     enc = ENCODINGS.get(name)()
     bf = BruteParts(inst, grid, enc)
     for lam_e, lam_c in ((0.2, 0.3), (1.0, 1.0), (2.5, 0.4), (0.4, 2.5)):
-        r = infeasible_minimum(build_qubo(inst, grid=grid, weights=PenaltyWeights(encoding=lam_e, conflict=lam_c),
-                                          encoding=enc))
+        r = infeasible_minimum(
+            build_qubo(inst, grid=grid, weights=PenaltyWeights(encoding=lam_e, conflict=lam_c), encoding=enc)
+        )
         assert r.energy == pytest.approx(float(bf.energies(lam_e, lam_c)[~bf.feasible].min()), abs=1e-9)
     lams = (0.1, 0.3, 0.6, 1.0, 1.5)
-    vm = validity_map(inst, grid=grid, encoding=enc, lambdas_encoding=lams, lambdas_conflict=lams, refine_steps=2,
-                      exact_steps=2)
+    vm = validity_map(
+        inst, grid=grid, encoding=enc, lambdas_encoding=lams, lambdas_conflict=lams, refine_steps=2, exact_steps=2
+    )
     assert vm.status == "ok"
     for a, le in enumerate(lams):
         for b, lc in enumerate(lams):
@@ -304,7 +317,9 @@ def test_every_encoding_reaches_the_same_optimum_as_the_delay_solver():
         q = build_qubo(inst, grid=grid, weights=PenaltyWeights(), encoding=ENCODINGS.get(name)())
         decoded = q.decode(np.array([[q.assignment(sol.delays)[v] for v in q.variables]]))
         assert decoded.feasible[0] and decoded.total_delay[0] == sol.total_delay
-    prints = {build_qubo(inst, grid=grid, weights=PenaltyWeights(), encoding=ENCODINGS.get(n)()).fingerprint for n in NAMES}
+    prints = {
+        build_qubo(inst, grid=grid, weights=PenaltyWeights(), encoding=ENCODINGS.get(n)()).fingerprint for n in NAMES
+    }
     assert len(prints) == 3  # no cache entry is shared between encodings
 
 

@@ -39,8 +39,12 @@ def test_rc2_equals_brute_force(seed, encoding):
     rng = np.random.default_rng(1000 + seed)
     nf = int(rng.integers(3, 6))
     inst = random_instance(
-        num_flights=nf, num_conflicts=int(rng.integers(nf - 1, 2 * nf)), time_window=10, max_spread=6,
-        parallel_fraction=0.5, seed=seed,
+        num_flights=nf,
+        num_conflicts=int(rng.integers(nf - 1, 2 * nf)),
+        time_window=10,
+        max_spread=6,
+        parallel_fraction=0.5,
+        seed=seed,
     )
     step = int(rng.choice([1, 2, 3, 6]))
     grid = DelayGrid(delay_step=step, max_delay=6 if step < 6 else 12)

@@ -9,7 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from atmexp.exact.delay_maxsat import reduce_instance, solve_delays
+from atmexp.exact.delay_maxsat import solve_delays
+from atmexp.exact.delay_parts import reduce_instance
 from atmexp.instances import Instance
 from atmexp.instances.generator import random_instance
 from atmexp.qubo import DelayGrid
@@ -26,8 +27,9 @@ def feasible_set(inst: Instance, grid: DelayGrid) -> set[tuple[int, ...]]:
 def test_reduction_keeps_the_feasible_set():
     # Two overlapping conflicts on one pair, one that can never become real at d_max = 6
     # (Δ_min = 40: forbidden differences far outside ±6), and a flight left free.
-    inst = Instance(flights=(0, 1, 2, 3), conflicts=((0, 1), (0, 1), (1, 2), (2, 3)),
-                    time_limits=((0, 1), (2, 4), (40, 41), (3, 3)))
+    inst = Instance(
+        flights=(0, 1, 2, 3), conflicts=((0, 1), (0, 1), (1, 2), (2, 3)), time_limits=((0, 1), (2, 4), (40, 41), (3, 3))
+    )
     grid = DelayGrid(delay_step=3, max_delay=6)
     parts, free = reduce_instance(inst, grid)
     assert [p.flights for p in parts] == [(0, 1), (2, 3)] and free == ()
@@ -40,8 +42,14 @@ def test_reduction_keeps_the_feasible_set():
 def test_order_and_direct_agree_on_medium_instances(seed):
     rng = np.random.default_rng(50 + seed)
     nf = int(rng.integers(8, 16))
-    inst = random_instance(num_flights=nf, num_conflicts=int(rng.integers(nf, 3 * nf)), time_window=15,
-                           max_spread=8, parallel_fraction=0.4, seed=seed)
+    inst = random_instance(
+        num_flights=nf,
+        num_conflicts=int(rng.integers(nf, 3 * nf)),
+        time_window=15,
+        max_spread=8,
+        parallel_fraction=0.4,
+        seed=seed,
+    )
     step = int(rng.choice([1, 2, 3, 6]))
     grid = DelayGrid(delay_step=step, max_delay=18)
     a = solve_delays(inst, grid=grid, encoding="order")
@@ -103,12 +111,18 @@ def test_unknown_solver_and_encoding_are_refused():
 @pytest.mark.parametrize("seed", range(6))
 def test_feasibility_check_agrees_with_brute_force(seed):
     # CaDiCaL's sliced feasibility check (tiny slices, so it resumes many times) vs enumeration.
-    from atmexp.exact import delay_maxsat as dm
+    from atmexp.exact import delay_start as dm
 
     rng = np.random.default_rng(300 + seed)
     nf = int(rng.integers(3, 6))
-    inst = random_instance(num_flights=nf, num_conflicts=int(rng.integers(nf, 3 * nf)), time_window=8,
-                           max_spread=5, parallel_fraction=0.5, seed=seed)
+    inst = random_instance(
+        num_flights=nf,
+        num_conflicts=int(rng.integers(nf, 3 * nf)),
+        time_window=8,
+        max_spread=5,
+        parallel_fraction=0.5,
+        seed=seed,
+    )
     grid = DelayGrid(delay_step=int(rng.choice([2, 3])), max_delay=6)
     feasible = bool(feasible_set(inst, grid))
     parts, _ = reduce_instance(inst, grid)
@@ -130,11 +144,12 @@ def test_feasibility_check_agrees_with_brute_force(seed):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_lns_keeps_feasibility_and_never_worsens(seed):
-    from atmexp.exact import delay_maxsat as dm
+    from atmexp.exact import delay_start as dm
     from atmexp.exact.delay_lns import improve, is_feasible
 
-    inst = random_instance(num_flights=16, num_conflicts=45, time_window=12, max_spread=8,
-                           parallel_fraction=0.4, seed=400 + seed)
+    inst = random_instance(
+        num_flights=16, num_conflicts=45, time_window=12, max_spread=8, parallel_fraction=0.4, seed=400 + seed
+    )
     grid = DelayGrid(delay_step=1, max_delay=12)
     exact = solve_delays(inst, grid=grid)
     total = 0
@@ -145,8 +160,9 @@ def test_lns_keeps_feasibility_and_never_worsens(seed):
         if start is False:
             assert exact.status == "infeasible"
             return
-        better = improve(part.nd, nbr, start, deadline=time.perf_counter() + 1.0, size=4, max_size=8,
-                         max_stall=5, seed=seed)
+        better = improve(
+            part.nd, nbr, start, deadline=time.perf_counter() + 1.0, size=4, max_size=8, max_stall=5, seed=seed
+        )
         assert is_feasible(part.nd, nbr, better) and sum(better) <= sum(start)
         total += sum(better)
     assert exact.status == "optimal" and total >= exact.total_delay
@@ -161,8 +177,14 @@ def test_lns_phase_keeps_the_optimum(seed, monkeypatch):
     monkeypatch.setattr(dm, "LNS_MAX_S", 0.3)
     rng = np.random.default_rng(500 + seed)
     nf = int(rng.integers(10, 18))
-    inst = random_instance(num_flights=nf, num_conflicts=int(rng.integers(nf, 3 * nf)), time_window=15,
-                           max_spread=8, parallel_fraction=0.4, seed=seed)
+    inst = random_instance(
+        num_flights=nf,
+        num_conflicts=int(rng.integers(nf, 3 * nf)),
+        time_window=15,
+        max_spread=8,
+        parallel_fraction=0.4,
+        seed=seed,
+    )
     grid = DelayGrid(delay_step=int(rng.choice([1, 2, 3])), max_delay=18)
     a = solve_delays(inst, grid=grid, encoding="order")
     b = solve_delays(inst, grid=grid, encoding="direct", heuristic=False)

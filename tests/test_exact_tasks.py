@@ -7,9 +7,9 @@ import csv
 import json
 
 import pytest
-
 from test_conflicts import random_day
-from test_continuous import brute_force as brute_force_horizon, grid_brute_force
+from test_continuous import brute_force as brute_force_horizon
+from test_continuous import grid_brute_force
 from test_validity import BruteForce
 
 from atmexp.conflicts.cluster import cluster_conflicts
@@ -29,7 +29,11 @@ def day(tmp_path_factory):
     comps = {}
     for d_max in (18, 60):
         conflicts = cluster_conflicts(detect_raw_conflicts(traj, max_delay=d_max), rule="study")
-        comps[d_max] = [c.instance for c in components(conflicts, num_flights=traj.num_flights, name_prefix="trajdata_") if not c.trivial]
+        comps[d_max] = [
+            c.instance
+            for c in components(conflicts, num_flights=traj.num_flights, name_prefix="trajdata_")
+            if not c.trivial
+        ]
     return path, comps
 
 
@@ -66,10 +70,20 @@ def test_discretization_task_equals_enumeration(cli, day):
     path, comps = day
     i18 = comps[18]
     big = max(i18, key=lambda i: (i.num_flights, i.num_conflicts))
-    res = cli("task=discretization", "dataset=trajdata", f"dataset.path={path}", "instance=component",
-              "instance.max_delay=18", f"instance.num_flights={big.num_flights}",
-              f"instance.num_conflicts={big.num_conflicts}", "task.delay_steps=[3,6]", "task.max_delays=[6,12]",
-              "task.i60_delay_steps=[30,60]", "task.workers=1", "task.timeout_s=120")
+    res = cli(
+        "task=discretization",
+        "dataset=trajdata",
+        f"dataset.path={path}",
+        "instance=component",
+        "instance.max_delay=18",
+        f"instance.num_flights={big.num_flights}",
+        f"instance.num_conflicts={big.num_conflicts}",
+        "task.delay_steps=[3,6]",
+        "task.max_delays=[6,12]",
+        "task.i60_delay_steps=[30,60]",
+        "task.workers=1",
+        "task.timeout_s=120",
+    )
     assert res.returncode == 0, res.stderr
     (run,) = cli.runs()
     assert run.info.status == "FINISHED"
@@ -81,7 +95,9 @@ def test_discretization_task_equals_enumeration(cli, day):
     grid = table(cli, rid, "discretization_grid.csv")
     assert {(int(r["delay_step"]), int(r["d_max"])) for r in grid} == {(3, 6), (6, 6), (3, 12), (6, 12)}
     for r in grid:
-        expected = grid_brute_force(target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values)
+        expected = grid_brute_force(
+            target, DelayGrid(delay_step=int(r["delay_step"]), max_delay=int(r["d_max"])).values
+        )
         if expected is None:
             assert r["status"] == "infeasible"
         else:
@@ -89,7 +105,8 @@ def test_discretization_task_equals_enumeration(cli, day):
 
     d0 = table(cli, rid, "d0max.csv")
     assert sorted((int(r["flights"]), int(r["conflicts"])) for r in d0) == sorted(
-        (i.num_flights, i.num_conflicts) for i in i18)
+        (i.num_flights, i.num_conflicts) for i in i18
+    )
     for r in d0:
         assert_d0max_row(r, next(i for i in i18 if i.name == r["instance"]))
 
@@ -107,8 +124,12 @@ def test_discretization_task_equals_enumeration(cli, day):
     assert m["i60_proven_optimal"] == sum(r["status"] == "optimal" for r in i60)
 
     figures = {a.path for a in client.list_artifacts(rid, "figures")}
-    assert {"figures/fig08_delay_vs_step.png", "figures/fig08_d0max.png", "figures/fig09_delay_vs_step.png",
-            "figures/fig10_delay_vs_flights.png"} <= figures
+    assert {
+        "figures/fig08_delay_vs_step.png",
+        "figures/fig08_d0max.png",
+        "figures/fig09_delay_vs_step.png",
+        "figures/fig10_delay_vs_flights.png",
+    } <= figures
 
 
 def test_study_slip_solves_the_studys_model(cli, day):
@@ -118,8 +139,15 @@ def test_study_slip_solves_the_studys_model(cli, day):
     from atmexp.instances.instance import Instance
 
     path, comps = day
-    res = cli("task=discretization", "dataset=trajdata", f"dataset.path={path}", "task.parts=[d0max]",
-              "task.study_slip=true", "task.workers=1", "task.timeout_s=120")
+    res = cli(
+        "task=discretization",
+        "dataset=trajdata",
+        f"dataset.path={path}",
+        "task.parts=[d0max]",
+        "task.study_slip=true",
+        "task.workers=1",
+        "task.timeout_s=120",
+    )
     assert res.returncode == 0, res.stderr
     (run,) = cli.runs()
     assert run.info.status == "FINISHED" and run.data.tags["study_slip"] == "true"
@@ -129,8 +157,9 @@ def test_study_slip_solves_the_studys_model(cli, day):
     differs = 0
     for r in rows:
         inst = next(i for i in comps[18] if f"{i.name} (study slip)" == r["instance"])
-        slip = Instance(flights=inst.flights, conflicts=inst.conflicts,
-                        time_limits=tuple((lo, lo) for lo, _ in inst.time_limits))
+        slip = Instance(
+            flights=inst.flights, conflicts=inst.conflicts, time_limits=tuple((lo, lo) for lo, _ in inst.time_limits)
+        )
         assert_d0max_row(r, slip)
         # the slip forbids fewer differences, so it never needs more total delay than the real model
         assert int(r["tdc_min"]) <= brute_force_horizon(inst, int(r["d0_max"]) + 30)
@@ -141,10 +170,20 @@ def test_study_slip_solves_the_studys_model(cli, day):
 def test_validity_map_task_equals_brute_force(cli, day):
     path, comps = day
     lambdas = [0.25, 0.5, 1.0, 2.0]
-    res = cli("task=validity_map", "dataset=trajdata", f"dataset.path={path}", "instance=component",
-              "instance.max_delay=18", "instance.num_flights=2", "instance.num_conflicts=1",
-              "discretization.delay_step=6", "task.delay_steps=[6,9]",
-              "task.workers=1", f"penalty.map_lambdas=[{','.join(map(str, lambdas))}]", "penalty.map_refine_steps=2")
+    res = cli(
+        "task=validity_map",
+        "dataset=trajdata",
+        f"dataset.path={path}",
+        "instance=component",
+        "instance.max_delay=18",
+        "instance.num_flights=2",
+        "instance.num_conflicts=1",
+        "discretization.delay_step=6",
+        "task.delay_steps=[6,9]",
+        "task.workers=1",
+        f"penalty.map_lambdas=[{','.join(map(str, lambdas))}]",
+        "penalty.map_refine_steps=2",
+    )
     assert res.returncode == 0, res.stderr
     (run,) = cli.runs()
     assert run.info.status == "FINISHED"

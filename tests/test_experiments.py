@@ -12,7 +12,6 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
-
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
@@ -21,10 +20,24 @@ from atmexp.config import config_dir, register_configs, register_resolvers, vali
 from atmexp.plots.aggregate import FIGURES
 
 EXPERIMENTS = sorted(p.stem for p in (config_dir() / "experiment").glob("*.yaml"))
-STUDY = ["fig02_components", "fig03_size_histograms", "fig04_degree", "fig05_degree_exponent", "fig06_treewidth",
-         "fig07_treewidth_slope", "fig08_discretization", "fig09_10_exact_vs_icm", "fig11_validity_map",
-         "fig12_physical_vs_logical", "fig13_t99", "fig14_jf_sweep", "fig15_t99_optimal_jf",
-         "fig16_success_vs_cmax", "table1_dw2x", "table2_dw2000q"]
+STUDY = [
+    "fig02_components",
+    "fig03_size_histograms",
+    "fig04_degree",
+    "fig05_degree_exponent",
+    "fig06_treewidth",
+    "fig07_treewidth_slope",
+    "fig08_discretization",
+    "fig09_10_exact_vs_icm",
+    "fig11_validity_map",
+    "fig12_physical_vs_logical",
+    "fig13_t99",
+    "fig14_jf_sweep",
+    "fig15_t99_optimal_jf",
+    "fig16_success_vs_cmax",
+    "table1_dw2x",
+    "table2_dw2000q",
+]
 
 
 APPENDIX = ["encodings_compare", "models_compare"]  # beyond the study's figures: its appendix
@@ -41,20 +54,23 @@ def test_experiment_composes_declares_a_sweep_and_a_figure(name):
     register_resolvers()
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
+        cfg = compose(config_name="config", overrides=[f"experiment={name}"], return_hydra_config=True)
     GlobalHydra.instance().clear()
     validate(cfg)
     assert cfg.tracking.experiment == name
     assert cfg.hydra.sweeper.params, "an experiment declares its sweep"
     assert cfg.aggregate.figure in FIGURES
     assert cfg.hydra.launcher._target_.endswith("JoblibLauncher")
+    # one launcher file holds every experiment's joblib settings (conf/hydra/launcher/atmexp_joblib.yaml)
+    assert cfg.hydra.runtime.choices["hydra/launcher"] == "atmexp_joblib" and cfg.hydra.launcher.n_jobs == 2
+    assert "\n  launcher:" not in (config_dir() / "experiment" / f"{name}.yaml").read_text()  # no own settings
     assert (config_dir() / "experiment" / f"{name}.yaml").read_text().startswith("# @package _global_")
 
 
 def test_rank_sweeps_fit_the_shipped_day():
     """Every instance.rank=range(a,b) sweep names components that exist on the shipped day."""
+    from atmexp.conflicts.dataset import dataset_conflicts
     from atmexp.instances.graph import components
-    from atmexp.tasks.common import dataset_conflicts
 
     register_configs()
     register_resolvers()
@@ -62,7 +78,7 @@ def test_rank_sweeps_fit_the_shipped_day():
     for name in EXPERIMENTS:
         GlobalHydra.instance().clear()
         with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-            cfg = compose(config_name="config", overrides=[f"+experiment={name}"], return_hydra_config=True)
+            cfg = compose(config_name="config", overrides=[f"experiment={name}"], return_hydra_config=True)
         GlobalHydra.instance().clear()
         sweep = str(cfg.hydra.sweeper.params.get("instance.rank", ""))
         if not sweep:
@@ -72,9 +88,13 @@ def test_rank_sweeps_fit_the_shipped_day():
         if inst.max_delay not in pools:
             num_flights, conflicts = dataset_conflicts(cfg.dataset, inst.max_delay)
             pools[inst.max_delay] = components(conflicts, num_flights=num_flights)
-        matching = [c for c in pools[inst.max_delay] if not c.trivial
-                    and (inst.max_flights is None or c.num_flights <= inst.max_flights)
-                    and (inst.max_conflicts is None or c.num_conflicts <= inst.max_conflicts)]
+        matching = [
+            c
+            for c in pools[inst.max_delay]
+            if not c.trivial
+            and (inst.max_flights is None or c.num_flights <= inst.max_flights)
+            and (inst.max_conflicts is None or c.num_conflicts <= inst.max_conflicts)
+        ]
         assert hi == len(matching), f"{name}: rank range ends at {hi}, the day has {len(matching)} matching"
     assert pools, "some experiment sweeps over instance.rank"
 
@@ -83,8 +103,15 @@ def test_rank_sweeps_fit_the_shipped_day():
 def shrunk_report(module_cli):
     """A shrunk fig14 sweep and the report of it (fig13 left unrun): (cli, report path)."""
     cli = module_cli
-    res = cli("+experiment=fig14_jf_sweep", "embedding.chain_strength=0.25,1.0", "embedding.seed=0",
-              "solver.num_reads=500", "metrics.bootstrap_resamples=100", multirun=True)
+    # the older spelling, +experiment=NAME: the CLI still accepts it (atmexp.cli.experiment_as_group)
+    res = cli(
+        "+experiment=fig14_jf_sweep",
+        "embedding.chain_strength=0.25,1.0",
+        "embedding.seed=0",
+        "solver.num_reads=500",
+        "metrics.bootstrap_resamples=100",
+        multirun=True,
+    )
     assert res.returncode == 0, res.stderr[-2000:]
     out = cli.tmp / "report.html"
     res = cli("task=report", "task.experiments=[fig14_jf_sweep,fig13_t99]", f"task.output={out}")
@@ -109,7 +136,7 @@ def test_shrunk_experiment_aggregates_on_parent_and_report_renders(shrunk_report
     page = out.read_text()
     assert page.startswith("<!doctype html>") and page.rstrip().endswith("</html>")
     assert len(re.findall(r"src='data:image/png;base64,", page)) >= 1  # images inline, nothing external
-    assert "atmexp -m +experiment=fig14_jf_sweep" in page and "Not run yet" in page  # fig13 was not run
+    assert "atmexp -m experiment=fig14_jf_sweep" in page and "Not run yet" in page  # fig13 was not run
     assert not re.search(r"(src|href)=['\"]https?://", page)
 
 
@@ -121,13 +148,21 @@ def test_report_renders_in_headless_browser(shrunk_report, tmp_path):
     """The page as a browser parses it: one section per experiment, every inline image kept."""
     _, out = shrunk_report
     flags = ["--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'profile'}"]
-    dom = subprocess.run([BROWSER, *flags, "--dump-dom", out.as_uri()], capture_output=True, text=True,
-                         timeout=120, check=True).stdout
+    dom = subprocess.run(
+        [BROWSER, *flags, "--dump-dom", out.as_uri()], capture_output=True, text=True, timeout=120, check=True
+    ).stdout
     assert len(re.findall(r"<h2", dom)) == 2
-    assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", dom)) == out.read_text().count("src='data:image/png")
+    assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", dom)) == out.read_text().count(
+        "src='data:image/png"
+    )
     shot = tmp_path / "report.png"
-    subprocess.run([BROWSER, *flags, "--window-size=1200,2000", f"--screenshot={shot}", out.as_uri()],
-                   capture_output=True, timeout=120, check=True, cwd=tmp_path)
+    subprocess.run(
+        [BROWSER, *flags, "--window-size=1200,2000", f"--screenshot={shot}", out.as_uri()],
+        capture_output=True,
+        timeout=120,
+        check=True,
+        cwd=tmp_path,
+    )
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000
 
 
@@ -136,8 +171,15 @@ def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     """Two instances, one Δ_d, the three encodings: every child logs its sizes on the three targets,
     the parent the per-encoding table, the grouped aggregate and the figure."""
     cli = module_cli
-    res = cli("+experiment=encodings_compare", "instance.rank=18,19", "discretization.delay_step=9",
-              "solver.num_reads=300", "embedding.tries=1", "metrics.bootstrap_resamples=50", multirun=True)
+    res = cli(
+        "experiment=encodings_compare",
+        "instance.rank=18,19",
+        "discretization.delay_step=9",
+        "solver.num_reads=300",
+        "embedding.tries=1",
+        "metrics.bootstrap_resamples=50",
+        multirun=True,
+    )
     assert res.returncode == 0, res.stderr[-2000:]
     client = cli.client()
     exp = client.get_experiment_by_name("encodings_compare")
@@ -153,8 +195,13 @@ def test_shrunk_encodings_compare_leaves_table_and_figure(module_cli):
     names = {a.path for a in client.list_artifacts(parent.info.run_id)}
     assert {"summary.csv", "aggregate.csv", "encodings_table.csv", "figures"} <= names
     assert "figures/encodings_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
-    table = list(csv.DictReader(io.StringIO(
-        Path(client.download_artifacts(parent.info.run_id, "encodings_table.csv", str(cli.tmp))).read_text())))
+    table = list(
+        csv.DictReader(
+            io.StringIO(
+                Path(client.download_artifacts(parent.info.run_id, "encodings_table.csv", str(cli.tmp))).read_text()
+            )
+        )
+    )
     assert [row["encoding"] for row in table] == ["one_hot", "binary", "domain_wall"]  # the baseline first
     by = {row["encoding"]: row for row in table}
     logical = {e: sorted(k.data.metrics["logical_qubits"] for k in kids if k.data.tags["encoding"] == e) for e in by}
@@ -169,8 +216,15 @@ def test_shrunk_models_compare_leaves_table_and_figure(module_cli):
     from atmexp.models import MODELS
 
     cli = module_cli
-    res = cli("+experiment=models_compare", "instance.rank=0,1", "solver.num_reads=300", "embedding.tries=1",
-              "embedding.timeout_s=5", "metrics.bootstrap_resamples=50", multirun=True)
+    res = cli(
+        "experiment=models_compare",
+        "instance.rank=0,1",
+        "solver.num_reads=300",
+        "embedding.tries=1",
+        "embedding.timeout_s=5",
+        "metrics.bootstrap_resamples=50",
+        multirun=True,
+    )
     assert res.returncode == 0, res.stderr[-2000:]
     client = cli.client()
     exp = client.get_experiment_by_name("models_compare")
@@ -182,8 +236,13 @@ def test_shrunk_models_compare_leaves_table_and_figure(module_cli):
     names = {a.path for a in client.list_artifacts(parent.info.run_id)}
     assert {"summary.csv", "aggregate.csv", "models_table.csv", "figures"} <= names
     assert "figures/models_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
-    table = list(csv.DictReader(io.StringIO(
-        Path(client.download_artifacts(parent.info.run_id, "models_table.csv", str(cli.tmp))).read_text())))
+    table = list(
+        csv.DictReader(
+            io.StringIO(
+                Path(client.download_artifacts(parent.info.run_id, "models_table.csv", str(cli.tmp))).read_text()
+            )
+        )
+    )
     assert table[0]["model"] == "departure_delay" and len(table) == len(MODELS.names())
     for row in table:
         mine = [k for k in kids if k.data.tags["model"] == row["model"]]
@@ -198,9 +257,16 @@ def test_shrunk_tts_compare_leaves_table_and_figure(module_cli):
     from atmexp.solvers.emulator import QpuEmulatorSampler
 
     cli = module_cli
-    res = cli("+experiment=tts_compare", "instance.rank=0,8,16", "discretization.delay_step=9",
-              "solver.num_reads=200", "embedding.tries=1", "embedding.timeout_s=5",
-              "metrics.bootstrap_resamples=50", multirun=True)
+    res = cli(
+        "experiment=tts_compare",
+        "instance.rank=0,8,16",
+        "discretization.delay_step=9",
+        "solver.num_reads=200",
+        "embedding.tries=1",
+        "embedding.timeout_s=5",
+        "metrics.bootstrap_resamples=50",
+        multirun=True,
+    )
     assert res.returncode == 0, res.stderr[-2000:]
     client = cli.client()
     exp = client.get_experiment_by_name("tts_compare")
@@ -208,8 +274,7 @@ def test_shrunk_tts_compare_leaves_table_and_figure(module_cli):
     (parent,) = [r for r in runs if r.data.tags.get("atmexp.role") == "sweep"]
     kids = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
     assert len(kids) == 12 and all(k.info.status == "FINISHED" for k in kids)
-    sweeps = {"qpu_emulator": QpuEmulatorSampler(nx.path_graph(2)).num_sweeps(20.0), "sa": 1000,
-              "pt_icm": 100 * 2 * 16}
+    sweeps = {"qpu_emulator": QpuEmulatorSampler(nx.path_graph(2)).num_sweeps(20.0), "sa": 1000, "pt_icm": 100 * 2 * 16}
     for k in kids:
         m, name = k.data.metrics, k.data.params["solver.name"]
         if name == "tabu":
@@ -221,8 +286,16 @@ def test_shrunk_tts_compare_leaves_table_and_figure(module_cli):
     names = {a.path for a in client.list_artifacts(parent.info.run_id)}
     assert {"aggregate.csv", "tts_table.csv", "figures"} <= names
     assert "figures/tts_compare.png" in {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
-    table = list(csv.DictReader(io.StringIO(
-        Path(client.download_artifacts(parent.info.run_id, "tts_table.csv", str(cli.tmp))).read_text())))
+    table = list(
+        csv.DictReader(
+            io.StringIO(Path(client.download_artifacts(parent.info.run_id, "tts_table.csv", str(cli.tmp))).read_text())
+        )
+    )
     assert {r["series"] for r in table if r["unit"] == "s"} == {
-        "emulator, anneal basis", "emulator, wall clock", "sa", "tabu", "pt_icm"}
+        "emulator, anneal basis",
+        "emulator, wall clock",
+        "sa",
+        "tabu",
+        "pt_icm",
+    }
     assert all(int(r["runs"]) == 3 for r in table)

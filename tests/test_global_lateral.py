@@ -18,7 +18,7 @@ from atmexp.exact.delay_maxsat import solve_delays
 from atmexp.exact.qubo_maxsat import qubo_minimum
 from atmexp.instances.graph import components
 from atmexp.models.global_lateral import GlobalLateral, GlobalLateralConfig
-from atmexp.models.lateral import check_conflict_free
+from atmexp.models.lateral_conflicts import check_conflict_free
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
 
 GRID = DelayGrid(delay_step=9, max_delay=18)
@@ -72,8 +72,12 @@ def test_exact_equals_brute_force_by_redetection(days):
             assert got == pytest.approx(expected, abs=1e-9), inst
             if sol.status == "optimal":
                 res = GlobalLateral().resolution(problem, sol.delays)
-                assert GlobalLateral().check_resolution(inst, GRID, res, GlobalLateralConfig(thetas_nm=THETAS),
-                                                        problem=problem) == []
+                assert (
+                    GlobalLateral().check_resolution(
+                        inst, GRID, res, GlobalLateralConfig(thetas_nm=THETAS), problem=problem
+                    )
+                    == []
+                )
             checked += 1
     assert checked >= 5
 
@@ -105,8 +109,12 @@ def test_qubo_minimum_decodes_to_the_optimum(days):
     for name in ("one_hot", "binary"):
         from atmexp.qubo.encodings import ENCODINGS
 
-        q = build_qubo(problem, grid=GRID, weights=PenaltyWeights(encoding=e_star + 0.1, conflict=e_star + 0.1),
-                       encoding=ENCODINGS.get(name)())
+        q = build_qubo(
+            problem,
+            grid=GRID,
+            weights=PenaltyWeights(encoding=e_star + 0.1, conflict=e_star + 0.1),
+            encoding=ENCODINGS.get(name)(),
+        )
         assert q.certifies(e_star)
         # The optimum's energy is E*, and the QUBO minimum equals it and decodes to a feasible optimum.
         assert q.bqm.energy(q.assignment(sol.delays)) == pytest.approx(e_star, abs=1e-9)

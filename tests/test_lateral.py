@@ -10,19 +10,13 @@ import pytest
 from scipy.integrate import quad
 
 from atmexp.conflicts.cluster import cluster_conflicts
-from atmexp.conflicts.detect import detect_raw_conflicts, great_circle_km
+from atmexp.conflicts.detect import detect_raw_conflicts
+from atmexp.data.geodesy import great_circle_km
 from atmexp.data.trajdata import read_trajdata
 from atmexp.data.trajectories import Trajectories
 from atmexp.instances.graph import components
-from atmexp.models.lateral import (
-    check_conflict_free,
-    even_extra_minutes,
-    extra_minutes,
-    global_conflict_table,
-    pair_conflicts,
-    shape_trajectory,
-    shaped_trajectories,
-)
+from atmexp.models.lateral import even_extra_minutes, extra_minutes, shape_trajectory, shaped_trajectories
+from atmexp.models.lateral_conflicts import check_conflict_free, global_conflict_table, pair_conflicts
 from atmexp.qubo.grid import DelayGrid
 from atmexp.standards import DELTA_T_MIN, DELTA_X_KM, EARTH_RADIUS_KM, NM_KM
 
@@ -63,10 +57,20 @@ def _near_miss(n: int = N):
 
 def _tilted(n: int = 300):
     """A great circle from (50N, 10W) to (45N, 50W), one point per minute at constant speed."""
-    a = np.array([np.cos(np.radians(50)) * np.cos(np.radians(-10)), np.cos(np.radians(50)) * np.sin(np.radians(-10)),
-                  np.sin(np.radians(50))])
-    b = np.array([np.cos(np.radians(45)) * np.cos(np.radians(-50)), np.cos(np.radians(45)) * np.sin(np.radians(-50)),
-                  np.sin(np.radians(45))])
+    a = np.array(
+        [
+            np.cos(np.radians(50)) * np.cos(np.radians(-10)),
+            np.cos(np.radians(50)) * np.sin(np.radians(-10)),
+            np.sin(np.radians(50)),
+        ]
+    )
+    b = np.array(
+        [
+            np.cos(np.radians(45)) * np.cos(np.radians(-50)),
+            np.cos(np.radians(45)) * np.sin(np.radians(-50)),
+            np.sin(np.radians(45)),
+        ]
+    )
     om = np.arccos(a @ b)
     f = np.arange(n + 1) / n
     p = (np.sin((1 - f) * om)[:, None] * a + np.sin(f * om)[:, None] * b) / np.sin(om)
@@ -87,8 +91,12 @@ def test_theta_zero_is_bitwise_identity(day):
     for f in comp.flights[:3]:
         sf = shape_trajectory(traj, f, 0.0)
         rows = traj.flight == f
-        for got, want in ((sf.minute, traj.minute), (sf.latitude, traj.latitude),
-                          (sf.longitude, traj.longitude), (sf.altitude, traj.altitude)):
+        for got, want in (
+            (sf.minute, traj.minute),
+            (sf.latitude, traj.latitude),
+            (sf.longitude, traj.longitude),
+            (sf.altitude, traj.altitude),
+        ):
             assert got.tobytes() == want[rows].tobytes()
         assert extra_minutes(traj, f, 0.0) == 0.0
     same = shaped_trajectories(traj, {f: 0.0 for f in comp.flights})
@@ -107,8 +115,13 @@ def test_tau_positive_symmetric_and_small_amplitude():
         assert tp == pytest.approx(tm, rel=1e-9)
         # Exact on the sphere: the offset curve of a great circle has ds² = cos²(w/R) du² + dw².
         w = theta * NM_KM
-        exact, _ = quad(lambda u: np.sqrt(np.cos(w * np.sin(np.pi * u / length) / R) ** 2
-                                          + (w * np.pi / length * np.cos(np.pi * u / length)) ** 2), 0, length)
+        exact, _ = quad(
+            lambda u, w=w: np.sqrt(
+                np.cos(w * np.sin(np.pi * u / length) / R) ** 2 + (w * np.pi / length * np.cos(np.pi * u / length)) ** 2
+            ),
+            0,
+            length,
+        )
         assert tp == pytest.approx((exact - length) / v, rel=1e-4)
         assert extra_minutes(traj, 0, theta, speed="constant") == pytest.approx(tp, rel=1e-9)
         flat = (np.pi * w) ** 2 / (4 * length * v)
@@ -128,10 +141,11 @@ def test_tau_on_a_curved_track_has_a_first_order_part():
     for theta in (30.0, -30.0, 60.0, -60.0):
         w = theta * NM_KM
 
-        def ds(u):
+        def ds(u, w=w):
             off = w * np.sin(np.pi * u / length)
-            return np.sqrt((w * np.pi / length * np.cos(np.pi * u / length)) ** 2
-                           + (np.cos(phi0 - off / R) / np.cos(phi0)) ** 2)
+            return np.sqrt(
+                (w * np.pi / length * np.cos(np.pi * u / length)) ** 2 + (np.cos(phi0 - off / R) / np.cos(phi0)) ** 2
+            )
 
         exact = (quad(ds, 0, length, limit=200)[0] - length) / v
         assert extra_minutes(traj, 0, theta) == pytest.approx(exact, rel=2e-3, abs=2e-3)
@@ -149,16 +163,21 @@ def test_endpoints_fixed_offset_is_the_sine_and_signed():
     length = np.arccos(a @ b) * R
     for theta in (40.0, -40.0):
         sf = shape_trajectory(traj, 0, theta)
-        p = np.column_stack((np.cos(np.radians(sf.latitude)) * np.cos(np.radians(sf.longitude)),
-                             np.cos(np.radians(sf.latitude)) * np.sin(np.radians(sf.longitude)),
-                             np.sin(np.radians(sf.latitude))))
+        p = np.column_stack(
+            (
+                np.cos(np.radians(sf.latitude)) * np.cos(np.radians(sf.longitude)),
+                np.cos(np.radians(sf.latitude)) * np.sin(np.radians(sf.longitude)),
+                np.sin(np.radians(sf.latitude)),
+            )
+        )
         assert great_circle_km(sf.latitude[0], sf.longitude[0], lat[0], lon[0]) < 1e-6
         # The last sample is at minute round(T'), T' = N + τ: short of the fixed endpoint by
         # (T' − round(T')) minutes of flight at v (the offset is nil there).
         short = len(m) - 1 + extra_minutes(traj, 0, theta) - (len(sf.minute) - 1)
         assert 0 < short < 0.5
         assert great_circle_km(sf.latitude[-1], sf.longitude[-1], lat[-1], lon[-1]) == pytest.approx(
-            short * length / (len(m) - 1), rel=1e-3)
+            short * length / (len(m) - 1), rel=1e-3
+        )
         # Right of the direction a → b is −n; along-track position from the foot on the circle.
         right_km = -np.arcsin(p @ n) * R
         foot = p - (p @ n)[:, None] * n
@@ -169,7 +188,8 @@ def test_endpoints_fixed_offset_is_the_sine_and_signed():
         assert abs(right_km[top]) == pytest.approx(abs(theta) * NM_KM, rel=1e-3)
         mid = len(m) // 2
         assert great_circle_km(sf.latitude[mid], sf.longitude[mid], lat[mid], lon[mid]) == pytest.approx(
-            abs(theta) * NM_KM, rel=2e-3)
+            abs(theta) * NM_KM, rel=2e-3
+        )
     # Eastbound along the equator, the right is south.
     assert shape_trajectory(_traj([_equator()]), 0, 20.0).latitude[N // 2] < -0.3
 
@@ -186,8 +206,11 @@ def test_pair_conflicts_crossing_and_near_miss():
     traj = _traj([_equator(), _meridian(), _near_miss()])
     c = cluster_conflicts(detect_raw_conflicts(traj, max_delay=6))
     for i, j in ((0, 1), (0, 2), (1, 2)):
-        want = [(lo, hi) for a, b, lo, hi in zip(c.i.tolist(), c.j.tolist(), c.delta_min.tolist(),
-                                                 c.delta_max.tolist()) if (a, b) == (i, j)]
+        want = [
+            (lo, hi)
+            for a, b, lo, hi in zip(c.i.tolist(), c.j.tolist(), c.delta_min.tolist(), c.delta_max.tolist())
+            if (a, b) == (i, j)
+        ]
         assert pair_conflicts(traj, i, j, 0.0, 0.0, max_delay=6) == want
     # The crossing at minute 50 of both: a point conflict around Δ = 0.
     assert any(lo <= 0 <= hi for lo, hi in pair_conflicts(traj, 0, 1, 0.0, 0.0, max_delay=6))
@@ -269,8 +292,9 @@ def test_check_conflict_free_with_shapes_agrees_with_table(day):
     for _ in range(3000):
         a = {f: int(x) for f, x in zip(comp.flights, rng.integers(0, 4, size=6))}
         s = {f: int(x) for f, x in zip(comp.flights, rng.integers(0, 3, size=6))}
-        by_table = any(table.is_forbidden(i, j, s[i], s[j], a[i], a[j])
-                       for i, j in itertools.combinations(comp.flights, 2))
+        by_table = any(
+            table.is_forbidden(i, j, s[i], s[j], a[i], a[j]) for i, j in itertools.combinations(comp.flights, 2)
+        )
         if len(picked[by_table]) < 6:
             picked[by_table].append((a, s))
     assert len(picked[False]) >= 3 and len(picked[True]) == 6

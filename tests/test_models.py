@@ -7,10 +7,12 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from atmexp.errors import UserError
 from atmexp.exact.delay_maxsat import solve_delays
 from atmexp.exact.qubo_maxsat import qubo_minimum
 from atmexp.exact.validity import certified_weights
@@ -22,13 +24,33 @@ from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
 from atmexp.qubo.encodings import ENCODINGS
 
 GRID = DelayGrid(delay_step=3, max_delay=6)
+#: The models whose schedules include every departure-delay schedule (all manoeuvres off, θ = 0).
+CONTAIN_DEPARTURE_DELAYS = (
+    "departure_delay",
+    "exclusive_avoidance",
+    "flexible_avoidance",
+    "global_lateral",
+    "interstitial_delay",
+)
+
+
+def needs_trajectories(name: str) -> bool:
+    """Whether the model's config rules refuse an instance without trajectories (instance=random)."""
+    model, rules = MODELS.get(name), MODELS.rules(name)
+    try:
+        if rules is not None:
+            rules(model.Config(), SimpleNamespace(instance=SimpleNamespace(kind="random")))
+    except UserError:
+        return True
+    return False
 
 
 def with_times(inst: Instance, seed: int) -> Instance:
     """The instance with random first minutes per conflict, so that path order ≠ index order."""
     rng = np.random.default_rng(seed)
-    return replace(inst, conflict_times=tuple((int(rng.integers(0, 50)), int(rng.integers(0, 50)))
-                                              for _ in inst.conflicts))
+    return replace(
+        inst, conflict_times=tuple((int(rng.integers(0, 50)), int(rng.integers(0, 50))) for _ in inst.conflicts)
+    )
 
 
 def small_instances(count: int, *, seed0: int = 0):
@@ -104,7 +126,7 @@ def test_models_with_departure_delays_are_never_worse():
         assert dep == brute_departure(inst, grid)
         for name in MODELS.names():
             model = MODELS.get(name)
-            if not MODELS.meta(name).get("contains_departure_delays") or MODELS.meta(name).get("needs_trajectories"):
+            if name not in CONTAIN_DEPARTURE_DELAYS or needs_trajectories(name):
                 continue  # global_lateral: tests/test_global_lateral.py, on trajectories
             got = optimum(solve_delays(model().build(inst, grid, model.Config()), grid=grid))
             assert got <= dep, (name, inst)
@@ -166,8 +188,9 @@ def test_the_independent_check_catches_a_real_conflict():
 def test_interstitial_delays_between_conflicts_are_counted_and_bounded():
     # Flight 0 meets flight 1 at minute 10 and flight 2 at minute 40 (both at Δ = 0, B = [−2, 2]):
     # waiting 6 minutes after the first meeting resolves the second (a delay of 3 at departure, both).
-    inst = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2)), time_limits=((0, 0), (0, 0)),
-                    conflict_times=((10, 10), (40, 40)))
+    inst = Instance(
+        flights=(0, 1, 2), conflicts=((0, 1), (0, 2)), time_limits=((0, 0), (0, 0)), conflict_times=((10, 10), (40, 40))
+    )
     model = InterstitialDelay()
     problem = model.build(inst, GRID, InterstitialConfig())
     assert problem.variables == ((0, None), (0, 0), (0, 1), (1, None), (1, 0), (2, None), (2, 1))
@@ -187,8 +210,9 @@ def test_unsorted_flights_build():
 
 
 def test_path_order_comes_from_the_conflict_minutes():
-    inst = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2)), time_limits=((0, 0), (0, 0)),
-                    conflict_times=((40, 40), (10, 12)))
+    inst = Instance(
+        flights=(0, 1, 2), conflicts=((0, 1), (0, 2)), time_limits=((0, 0), (0, 0)), conflict_times=((40, 40), (10, 12))
+    )
     assert inst.conflicts_of(0) == [1, 0]
     assert replace(inst, conflict_times=None).conflicts_of(0) == [0, 1]
     assert Instance.from_dict(inst.to_dict()).conflict_times == inst.conflict_times
@@ -197,9 +221,17 @@ def test_path_order_comes_from_the_conflict_minutes():
 
 @pytest.mark.slow  # over 25 s on 2 cores; run by make test-all
 def test_cli_runs_each_model_and_logs_it(module_cli):
-    base = ["instance=random", "instance.num_flights=3", "instance.num_conflicts=3", "instance.seed=5",
-            "discretization.delay_step=3", "discretization.max_delay=9", "solver=sa", "solver.num_reads=300"]
-    names = [n for n in MODELS.names() if not MODELS.meta(n).get("needs_trajectories")]
+    base = [
+        "instance=random",
+        "instance.num_flights=3",
+        "instance.num_conflicts=3",
+        "instance.seed=5",
+        "discretization.delay_step=3",
+        "discretization.max_delay=9",
+        "solver=sa",
+        "solver.num_reads=300",
+    ]
+    names = [n for n in MODELS.names() if not needs_trajectories(n)]
     for name in names:
         res = module_cli(*base, f"model={name}", "penalty=certified")
         assert res.returncode == 0, res.stderr[-2000:]
@@ -209,21 +241,35 @@ def test_cli_runs_each_model_and_logs_it(module_cli):
     for name, run in runs.items():
         m = run.data.metrics
         assert run.info.status == "FINISHED"
-        for key in ("optimal_total_delay", "logical_qubits", "ancilla_qubits", "manoeuvres_used",
-                    "best_conflict_free", "success_probability", "c_max_logical"):
+        for key in (
+            "optimal_total_delay",
+            "logical_qubits",
+            "ancilla_qubits",
+            "manoeuvres_used",
+            "best_conflict_free",
+            "success_probability",
+            "c_max_logical",
+        ):
             assert key in m, (name, key)
         assert m["best_conflict_free"] == 1.0
         assert run.data.tags["optimum_conflict_free"] == "true"
         assert m["num_flights"] == 3
-        if MODELS.meta(name).get("contains_departure_delays"):
+        if name in CONTAIN_DEPARTURE_DELAYS:
             assert m["optimal_total_delay"] <= dep
 
 
 def test_cli_runs_the_trajectory_models_on_a_component(module_cli):
     """Models that change paths need the dataset's trajectories; a small component of the day."""
-    base = ["instance.num_flights=2", "instance.num_conflicts=1", "discretization.delay_step=9", "solver=sa",
-            "solver.num_reads=300", "embedding.tries=1", "embedding.timeout_s=10"]
-    for name in [n for n in MODELS.names() if MODELS.meta(n).get("needs_trajectories")]:
+    base = [
+        "instance.num_flights=2",
+        "instance.num_conflicts=1",
+        "discretization.delay_step=9",
+        "solver=sa",
+        "solver.num_reads=300",
+        "embedding.tries=1",
+        "embedding.timeout_s=10",
+    ]
+    for name in [n for n in MODELS.names() if needs_trajectories(n)]:
         res = module_cli(*base, f"model={name}")
         assert res.returncode == 0, res.stderr[-2000:]
         run = next(r for r in module_cli.runs() if r.data.tags["model"] == name)
@@ -249,9 +295,17 @@ def test_bad_model_options_fail_in_one_line(module_cli):
 def test_replay_rebuilds_the_model(cli):
     """A replayed run re-reads the model from the recorded config: same problem, same optimum,
     and the model's own metrics again."""
-    base = ["instance=random", "instance.num_flights=3", "instance.num_conflicts=4", "instance.seed=9",
-            "discretization.delay_step=3", "discretization.max_delay=6", "solver=sa", "solver.num_reads=200",
-            "model=interstitial_delay"]
+    base = [
+        "instance=random",
+        "instance.num_flights=3",
+        "instance.num_conflicts=4",
+        "instance.seed=9",
+        "discretization.delay_step=3",
+        "discretization.max_delay=6",
+        "solver=sa",
+        "solver.num_reads=200",
+        "model=interstitial_delay",
+    ]
     assert cli(*base).returncode == 0
     (original,) = cli.runs()
     res = cli("task=replay", f"task.run_id={original.info.run_id}", "metrics.bootstrap_resamples=100")

@@ -11,13 +11,19 @@ import json
 
 import optuna
 import pytest
-
 from conftest import Cli
 from test_sweeps import QUICK, sweep_runs
 
 # λ_conflict ≤ 0 fails atmexp's validation: with this seed the last of the 4 trials does, the others finish.
-TUNE = [*QUICK, "hydra/sweeper=optuna", "hydra.sweeper.n_trials=4", "hydra.sweeper.n_startup_trials=2",
-        "hydra.sweeper.seed=3", "embedding.chain_strength=interval(0.1,1.5)", "penalty.conflict=interval(-1,2)"]
+TUNE = [
+    *QUICK,
+    "hydra/sweeper=optuna",
+    "hydra.sweeper.n_trials=4",
+    "hydra.sweeper.n_startup_trials=2",
+    "hydra.sweeper.seed=3",
+    "embedding.chain_strength=interval(0.1,1.5)",
+    "penalty.conflict=interval(-1,2)",
+]
 
 
 def _trials(cli: Cli) -> tuple[str, list[optuna.trial.FrozenTrial]]:
@@ -73,13 +79,16 @@ def test_bad_sweeper_config_names_the_key():
     from hydra_plugins.atmexp_optuna_sweeper._study import search_space
     from hydra_plugins.atmexp_optuna_sweeper.optuna_sweeper import OptunaSweeper
 
-    space, fixed = search_space(["a=interval(0,1)", "b=range(1,7,2)", "c=choice(x,y)", "d=3", "a=tag(log,interval(1,9))"])
+    space, fixed = search_space(
+        ["a=interval(0,1)", "b=range(1,7,2)", "c=choice(x,y)", "d=3", "a=tag(log,interval(1,9))"]
+    )
     assert space["a"] == optuna.distributions.FloatDistribution(1, 9, log=True)  # the later override wins
     assert space["b"] == optuna.distributions.CategoricalDistribution([1, 3, 5])
     assert space["c"] == optuna.distributions.CategoricalDistribution(["x", "y"])
     assert fixed == ["d=3"]
-    kw = dict(objective="p", n_trials=3, n_jobs=None, seed=0, n_startup_trials=1, study_name=None, storage=None,
-              params={})
+    kw = dict(
+        objective="p", n_trials=3, n_jobs=None, seed=0, n_startup_trials=1, study_name=None, storage=None, params={}
+    )
     with pytest.raises(UserError, match="hydra.sweeper.direction='max' is not allowed; allowed values: maximize"):
         OptunaSweeper(direction="max", **kw)
     with pytest.raises(UserError, match="hydra.sweeper.n_trials=0"):

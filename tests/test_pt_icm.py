@@ -22,8 +22,9 @@ from atmexp.solvers.pt_icm import PtIcmSampler, icm_count, ising_arrays
 def random_bqm(n: int, vartype: str, seed: int) -> dimod.BinaryQuadraticModel:
     """A dense-ish frustrated model with signed fields and couplings and an offset."""
     rng = np.random.default_rng(seed)
-    bqm = dimod.generators.gnp_random_bqm(n, 0.6, vartype, random_state=seed,
-                                          bias_generator=lambda k: rng.uniform(-1, 1, k))
+    bqm = dimod.generators.gnp_random_bqm(
+        n, 0.6, vartype, random_state=seed, bias_generator=lambda k: rng.uniform(-1, 1, k)
+    )
     bqm.offset = 0.75
     return bqm
 
@@ -68,8 +69,9 @@ def test_info_reports_timing_settings_and_moves():
     assert len(info["betas"]) == 6 and info["betas"] == sorted(info["betas"])
     assert len(info["swap_acceptance"]) == 5 and all(0 <= a <= 1 for a in info["swap_acceptance"])
     assert info["icm_moves"] > 0 and info["icm_mean_cluster_size"] >= 1
-    assert info["energy_scale"] == pytest.approx(max(max(map(abs, bqm.linear.values())),
-                                                     max(map(abs, bqm.quadratic.values()))))
+    assert info["energy_scale"] == pytest.approx(
+        max(max(map(abs, bqm.linear.values())), max(map(abs, bqm.quadratic.values())))
+    )
     json.dumps(ss.to_serializable())  # the pipeline stores the sample set with its info
 
 
@@ -113,7 +115,7 @@ def test_icm_move_conserves_the_pair_energy():
     bqm = random_bqm(40, "SPIN", 8)
     labels, h, indptr, nbr, w, scale = ising_arrays(bqm)
     n = len(labels)
-    graph = nx.Graph([(i, int(j)) for i in range(n) for j in nbr[indptr[i]:indptr[i + 1]]])
+    graph = nx.Graph([(i, int(j)) for i in range(n) for j in nbr[indptr[i] : indptr[i + 1]]])
     rng = np.random.default_rng(9)
     energy = lambda s: bqm.energy(dict(zip(labels, s.tolist())))  # noqa: E731
     mark = np.zeros(n, np.int64)
@@ -162,19 +164,22 @@ def test_composes_and_validates(compose_cfg):
     assert solver.device_kind == "classical" and not solver.embedded and not solver.annealer
 
 
-@pytest.mark.parametrize("override,message", [
-    ("solver.num_temperatures=1", "solver.num_temperatures=1 must be >= 2"),
-    ("solver.beta_min=0", "solver.beta_min=0.0 must be finite and > 0"),
-    ("solver.beta_max=0.5", "solver.beta_max=0.5 must be finite and >= solver.beta_min=1.0"),
-    ("solver.betas=[2.0]", "solver.betas=[2.0] must hold >= 2 values"),
-    ("solver.betas=[1.0,-1.0]", "solver.betas=[1.0, -1.0] must be finite and > 0"),
-    ("solver.num_sweeps=0", "solver.num_sweeps=0 must be >= 1"),
-    ("solver.icm_every=0", "solver.icm_every=0 must be >= 1"),
-    ("solver.icm_temperatures=-0.5", "solver.icm_temperatures=-0.5 must be >= 0"),
-    ("solver.icm_temperatures=1.5", "solver.icm_temperatures=1.5 must be a share in [0, 1) or a whole count <= 16"),
-    ("solver.icm_temperatures=17", "solver.icm_temperatures=17.0 must be a share"),
-    ("solver.num_reads=0", "solver.num_reads=0 must be >= 1"),
-])
+@pytest.mark.parametrize(
+    "override,message",
+    [
+        ("solver.num_temperatures=1", "solver.num_temperatures=1 must be >= 2"),
+        ("solver.beta_min=0", "solver.beta_min=0.0 must be finite and > 0"),
+        ("solver.beta_max=0.5", "solver.beta_max=0.5 must be finite and >= solver.beta_min=1.0"),
+        ("solver.betas=[2.0]", "solver.betas=[2.0] must hold >= 2 values"),
+        ("solver.betas=[1.0,-1.0]", "solver.betas=[1.0, -1.0] must be finite and > 0"),
+        ("solver.num_sweeps=0", "solver.num_sweeps=0 must be >= 1"),
+        ("solver.icm_every=0", "solver.icm_every=0 must be >= 1"),
+        ("solver.icm_temperatures=-0.5", "solver.icm_temperatures=-0.5 must be >= 0"),
+        ("solver.icm_temperatures=1.5", "solver.icm_temperatures=1.5 must be a share in [0, 1) or a whole count <= 16"),
+        ("solver.icm_temperatures=17", "solver.icm_temperatures=17.0 must be a share"),
+        ("solver.num_reads=0", "solver.num_reads=0 must be >= 1"),
+    ],
+)
 def test_config_errors_are_one_line(compose_cfg, override, message):
     cfg = compose_cfg(["solver=pt_icm", override])
     with pytest.raises(UserError) as err:
@@ -184,10 +189,16 @@ def test_config_errors_are_one_line(compose_cfg, override, message):
 
 def test_end_to_end_run_reaches_the_optimum(cli, tmp_path):
     path = tmp_path / "three.json"
-    path.write_text(json.dumps({"flights": [0, 1, 2], "conflicts": [[0, 1], [1, 2]],
-                                "time_limits": [[0, 0], [-7, 0]]}))
-    res = cli("solver=pt_icm", "solver.num_reads=20", "instance=file", f"instance.path={path}",
-              "discretization.delay_step=3", "metrics.bootstrap_resamples=100", "embedding.tries=1")
+    path.write_text(json.dumps({"flights": [0, 1, 2], "conflicts": [[0, 1], [1, 2]], "time_limits": [[0, 0], [-7, 0]]}))
+    res = cli(
+        "solver=pt_icm",
+        "solver.num_reads=20",
+        "instance=file",
+        f"instance.path={path}",
+        "discretization.delay_step=3",
+        "metrics.bootstrap_resamples=100",
+        "embedding.tries=1",
+    )
     assert res.returncode == 0, res.stderr
     (run,) = cli.runs()
     m = run.data.metrics

@@ -18,13 +18,13 @@ import dimod
 import networkx as nx
 import pytest
 import requests
+from conftest import FAST, Cli, SapiService
 
 from atmexp.sapi.solvers import make_solvers
-from conftest import FAST, Cli, SapiService
 
 # DW_2000Q_6's timing data (dwave-cloud-client's mocks): µs
 PROGRAMMING = 10536.81 + 1000.0
-PER_READ = 10 ** 2.2975416678181597 + 20.54
+PER_READ = 10**2.2975416678181597 + 20.54
 
 
 @pytest.fixture(scope="module")
@@ -69,8 +69,12 @@ def test_qpu_run_through_the_service_agrees_with_the_in_process_emulator(qcli, s
     assert tags["target_topology"] == "chimera [16, 16, 4]" and tags["qpu_endpoint"] == sapi.endpoint
     assert tags["problem_label"] == f"atmexp run {run.info.run_id} ({tags['instance_name']})"
     (pid,) = tags["problem_ids"].split(",")
-    listed = requests.get(sapi.endpoint + "problems/", params={"label": tags["problem_label"]},
-                          headers={"X-Auth-Token": sapi.token}, timeout=10).json()
+    listed = requests.get(
+        sapi.endpoint + "problems/",
+        params={"label": tags["problem_label"]},
+        headers={"X-Auth-Token": sapi.token},
+        timeout=10,
+    ).json()
     assert [p["id"] for p in listed] == [pid]
     assert m["qpu_calls"] == 1
     assert m["qpu_access_time_us"] == pytest.approx(PROGRAMMING + 2000 * (20.0 + PER_READ))
@@ -117,8 +121,17 @@ def test_clique_embedding_on_the_device_with_a_config_file_profile(qcli, sapi, t
     conf.write_text(f"[defaults]\ntoken = not-this-one\n\n[local]\nendpoint = {sapi.endpoint}\ntoken = {sapi.token}\n")
     cli = Cli(tmp_path)
     cli.env = {**qcli.env, "DWAVE_API_ENDPOINT": "", "DWAVE_API_TOKEN": "", "DWAVE_CONFIG_FILE": str(conf)}
-    _ok(cli(*FAST, "solver=dwave_qpu", "solver.profile=local", "embedding=clique", "solver.num_reads=25000",
-            "embedding.cache=false", "tracking.run_name=clique"))
+    _ok(
+        cli(
+            *FAST,
+            "solver=dwave_qpu",
+            "solver.profile=local",
+            "embedding=clique",
+            "solver.num_reads=25000",
+            "embedding.cache=false",
+            "tracking.run_name=clique",
+        )
+    )
     run = _run(cli, "clique")
     assert run.data.tags["embedding_status"] == "ok" and run.data.params["embedding.strategy"] == "clique"
     assert _artifact(cli, run, "embedding.json")["strategy"] == "clique"
@@ -132,8 +145,16 @@ def test_fig13_sweep_through_the_service_samples_one_solver_per_target(qcli):
     """+experiment=fig13_t99 shrunk to two jobs (C12 and C16), in parallel through joblib, sharing
     the service: each job on the solver of its embedding.target, the parent with the figure and the
     sweep's total QPU access time."""
-    res = qcli("+experiment=fig13_t99", "solver=dwave_qpu", "instance.rank=0", "discretization.delay_step=6",
-               "solver.num_reads=200", "embedding.tries=1", "metrics.bootstrap_resamples=200", multirun=True)
+    res = qcli(
+        "+experiment=fig13_t99",
+        "solver=dwave_qpu",
+        "instance.rank=0",
+        "discretization.delay_step=6",
+        "solver.num_reads=200",
+        "embedding.tries=1",
+        "metrics.bootstrap_resamples=200",
+        multirun=True,
+    )
     _ok(res)
     runs = qcli.runs("fig13_t99")
     (parent,) = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
@@ -146,7 +167,8 @@ def test_fig13_sweep_through_the_service_samples_one_solver_per_target(qcli):
         assert r.data.tags["qpu_solver_id"] == solver_of[r.data.params["embedding.target"]]
     assert parent.data.metrics["children_finished"] == 2
     assert parent.data.metrics["qpu_access_time_s_total"] == pytest.approx(
-        sum(r.data.metrics["qpu_access_time_us"] for r in kids) / 1e6)
+        sum(r.data.metrics["qpu_access_time_us"] for r in kids) / 1e6
+    )
     assert any(a.path == "figures" for a in qcli.client().list_artifacts(parent.info.run_id))
 
 
@@ -218,19 +240,32 @@ def _one_line_error(res, *needles):
     return errors[0]
 
 
-@pytest.mark.parametrize("env, args, needles", [
-    ({"DWAVE_API_TOKEN": "wrong"}, [], ["refused the token (HTTP 401)"]),
-    ({"DWAVE_API_ENDPOINT": "closed"}, [], ["cannot reach the Solver API", "Connection refused"]),
-    ({}, ["solver.qpu_solver=Advantage_system4.1"],
-     ["no solver.qpu_solver='Advantage_system4.1'", "available: emulated_DW_2X_C12 (chimera [12, 12, 4])"]),
-    ({}, ["solver.qpu_solver=emulated_Advantage_P16"], ["is pegasus [16]", "set embedding.target=pegasus_p16"]),
-    ({}, ["solver.num_reads=20000", "solver.split_reads=false"],
-     ["solver.num_reads=20000 exceeds emulated_DW_2000Q_C16's limit of 10000 reads per call"]),
-    ({}, ["solver.anneal_time_us=2500"], ["solver.anneal_time_us=2500", "annealing_time_range [1, 2000]"]),
-    # (2000 + 0) · R + 1000 <= 10^6 holds for R <= 499
-    ({}, ["solver.anneal_time_us=2000", "solver.num_reads=1000", "solver.split_reads=false"],
-     ["limit of 499 reads per call", "<= 1e+06 us"]),
-], ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time", "run_duration"])
+@pytest.mark.parametrize(
+    "env, args, needles",
+    [
+        ({"DWAVE_API_TOKEN": "wrong"}, [], ["refused the token (HTTP 401)"]),
+        ({"DWAVE_API_ENDPOINT": "closed"}, [], ["cannot reach the Solver API", "Connection refused"]),
+        (
+            {},
+            ["solver.qpu_solver=Advantage_system4.1"],
+            ["no solver.qpu_solver='Advantage_system4.1'", "available: emulated_DW_2X_C12 (chimera [12, 12, 4])"],
+        ),
+        ({}, ["solver.qpu_solver=emulated_Advantage_P16"], ["is pegasus [16]", "set embedding.target=pegasus_p16"]),
+        (
+            {},
+            ["solver.num_reads=20000", "solver.split_reads=false"],
+            ["solver.num_reads=20000 exceeds emulated_DW_2000Q_C16's limit of 10000 reads per call"],
+        ),
+        ({}, ["solver.anneal_time_us=2500"], ["solver.anneal_time_us=2500", "annealing_time_range [1, 2000]"]),
+        # (2000 + 0) · R + 1000 <= 10^6 holds for R <= 499
+        (
+            {},
+            ["solver.anneal_time_us=2000", "solver.num_reads=1000", "solver.split_reads=false"],
+            ["limit of 499 reads per call", "<= 1e+06 us"],
+        ),
+    ],
+    ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time", "run_duration"],
+)
 def test_preflight_failures_exit_2_before_any_run(fcli, env, args, needles):
     if env.get("DWAVE_API_ENDPOINT") == "closed":
         env = {"DWAVE_API_ENDPOINT": f"http://127.0.0.1:{_closed_port()}/sapi/v2/"}
@@ -254,18 +289,33 @@ def test_unreachable_endpoint_fails_within_30_seconds(fcli):
     assert fcli.runs() == []
 
 
-@pytest.mark.parametrize("args, needles", [
-    (["embedding=clique", "embedding.target=chimera_c12", "instance.num_flights=30", "instance.num_conflicts=60"],
-     ["does not fit emulated_DW_2X_C12's working graph (1152 qubits)"]),
-    (["solver.auto_scale=false", "embedding.chain_strength=2"],
-     ["emulated_DW_2000Q_C16 failed the problem", "outside h_range/j_range"]),
-], ids=["does-not-fit", "server-error"])
+@pytest.mark.parametrize(
+    "args, needles",
+    [
+        (
+            [
+                "embedding=clique",
+                "embedding.target=chimera_c12",
+                "instance.num_flights=30",
+                "instance.num_conflicts=60",
+            ],
+            ["does not fit emulated_DW_2X_C12's working graph (1152 qubits)"],
+        ),
+        (
+            ["solver.auto_scale=false", "embedding.chain_strength=2"],
+            ["emulated_DW_2000Q_C16 failed the problem", "outside h_range/j_range"],
+        ),
+    ],
+    ids=["does-not-fit", "server-error"],
+)
 def test_failures_while_running_exit_2_and_leave_a_failed_run(fcli, args, needles):
     """Found only by embedding, or by the service: one line, exit 2, the run FAILED with the error
     and without samples."""
     line = _one_line_error(fcli(*FAST, "solver=dwave_qpu", *args), *needles)
     (run,) = fcli.runs()
-    assert run.info.status == "FAILED" and run.data.tags["atmexp.error"] == "UserError: " + line[len("atmexp: error: "):]
+    assert (
+        run.info.status == "FAILED" and run.data.tags["atmexp.error"] == "UserError: " + line[len("atmexp: error: ") :]
+    )
     names = {a.path for a in fcli.client().list_artifacts(run.info.run_id)}
     assert "error.txt" in names and not names & {"samples.json.gz", "raw_samples.json.gz"}
     assert run.data.tags["device_kind"] == "simulated"
@@ -292,9 +342,10 @@ def test_every_job_closes_its_sampler(sapi, tmp_path, monkeypatch, compose_cfg):
         time.sleep(0.1)
     assert threading.active_count() <= before + 2
     # a job refused while connecting closes the client DWaveSampler had already started
+    from omegaconf import OmegaConf
+
     from atmexp.cli import open_solver
     from atmexp.errors import UserError
-    from omegaconf import OmegaConf
 
     monkeypatch.setenv("DWAVE_API_TOKEN", "wrong")
     settings = OmegaConf.to_object(compose_cfg(["solver=dwave_qpu"]))
@@ -340,8 +391,10 @@ class _Reporting(dimod.Sampler, dimod.Structured):
     def sample(self, bqm, **kw):
         ss = self.inner.sample(bqm, **kw)
         self.n += 1
-        ss.info.update(problem_id=f"p{self.n}", timing={"qpu_anneal_time_per_sample": self.anneal_us,
-                                                        "qpu_access_time": 1000.0 + kw["num_reads"]})
+        ss.info.update(
+            problem_id=f"p{self.n}",
+            timing={"qpu_anneal_time_per_sample": self.anneal_us, "qpu_access_time": 1000.0 + kw["num_reads"]},
+        )
         return ss
 
 

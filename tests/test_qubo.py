@@ -55,7 +55,7 @@ def test_parallel_conflict_forbidden_band():
 
 
 def f_from_definition(inst, grid, w, x):
-    """f evaluated straight from MODEL.md §4 (loops, no dimod)."""
+    """f evaluated straight from docs/model.md §4 (loops, no dimod)."""
     nd, step = grid.num_steps, grid.delay_step
     unit = grid.max_delay if w.delay_scale == "normalized" else 1
     f_delay = sum(step * l * x[(i, l)] for i in inst.flights for l in range(nd + 1)) / unit
@@ -71,7 +71,9 @@ def f_from_definition(inst, grid, w, x):
 
 @pytest.mark.parametrize("seed", [3, 4])
 def test_every_assignment_matches_definition(seed):
-    inst = random_instance(num_flights=3, num_conflicts=4, time_window=6, max_spread=4, parallel_fraction=0.5, seed=seed)
+    inst = random_instance(
+        num_flights=3, num_conflicts=4, time_window=6, max_spread=4, parallel_fraction=0.5, seed=seed
+    )
     grid = DelayGrid(delay_step=3, max_delay=9)
     w = PenaltyWeights(encoding=1.5, conflict=0.7, delay=1.3)
     q = build_qubo(inst, grid=grid, weights=w)

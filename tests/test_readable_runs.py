@@ -1,4 +1,4 @@
-"""What the MLflow runs table shows (issue 16): names from overrides, datasets, parent metrics."""
+"""What the MLflow runs table shows: names from overrides, datasets, parent metrics."""
 
 from __future__ import annotations
 
@@ -6,11 +6,10 @@ import json
 
 import numpy as np
 import pytest
+from test_sweeps import sweep_runs
 
 from atmexp.aggregation import parent_metrics
 from atmexp.tracking.names import job_run_name, short_overrides, sweep_run_name, swept_keys
-
-from test_sweeps import sweep_runs
 
 # The default instance (a component of the shipped day), small and quick to sample.
 SMALL = ["solver=sa", "solver.num_sweeps=50", "embedding.tries=1", "metrics.bootstrap_resamples=50"]
@@ -29,8 +28,9 @@ def test_short_names_keep_keys_apart():
 def test_parent_names():
     name = sweep_run_name(["+experiment=fig14_jf_sweep"], swept=[], experiment="fig14_jf_sweep")
     assert name.startswith("fig14_jf_sweep · ")
-    name = sweep_run_name(["solver.num_reads=100,200", "embedding.tries=1"], swept=["solver.num_reads"],
-                          experiment=None)
+    name = sweep_run_name(
+        ["solver.num_reads=100,200", "embedding.tries=1"], swept=["solver.num_reads"], experiment=None
+    )
     assert name.startswith("num_reads=100,200 · ")
 
 
@@ -47,8 +47,11 @@ def test_parent_metrics_are_percentiles_of_the_finished_children():
     m = parent_metrics(runs)
     assert m["children_finished"] == 4 and m["children_failed"] == 1
     lo, med, hi = np.percentile(ps, [35, 50, 65])
-    assert (m["success_probability_p35"], m["success_probability_median"], m["success_probability_p65"]) == \
-        pytest.approx((lo, med, hi))
+    assert (
+        m["success_probability_p35"],
+        m["success_probability_median"],
+        m["success_probability_p65"],
+    ) == pytest.approx((lo, med, hi))
     # T99 over 1, 2, 5, inf (sorted, positions 0..3): the median halfway from 2 to 5, the 65 % at
     # position 1.95, i.e. 2 + 0.95 · 3; the infinite T99 counts, it is not dropped
     assert m["t99_us_median"] == pytest.approx(3.5) and m["t99_us_p65"] == pytest.approx(4.85)
@@ -98,9 +101,13 @@ def test_make_ui_prints_runs_urls_that_answer(cli):
 
     assert cli(*SMALL, "solver.num_reads=50").returncode == 0
     port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "atmexp.tracking.ui", "--backend-store-uri", cli.uri,
-                             "--port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "atmexp.tracking.ui", "--backend-store-uri", cli.uri, "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        start_new_session=True,
+    )
     try:
         lines = [proc.stdout.readline() for _ in range(2)]
         url = re.search(r"atmexp: (http://\S+/#/experiments/(\d+)/runs)", lines[1])

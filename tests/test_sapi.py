@@ -19,11 +19,11 @@ import dimod
 import numpy as np
 import pytest
 import requests
+from conftest import SapiService
 
 from atmexp.sapi.codec import decode_problem, encode_answer
 from atmexp.sapi.problems import ProblemStore, run_problem
 from atmexp.sapi.solvers import MODELS, make_solvers, nominal_qubits
-from conftest import SapiService
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +72,14 @@ def test_answer_encoded_by_the_service_decodes_in_the_client(c16):
     for ptype, values in (("ising", (-1, 1)), ("qubo", (0, 1))):
         sols = rng.choice(values, size=(6, len(active)))
         energies, occ = rng.normal(size=6), rng.integers(1, 50, size=6)
-        answer = encode_answer(solutions=sols, active=active, energies=energies, num_occurrences=occ,
-                               num_variables=c16.num_qubits, timing={"qpu_access_time": 1.0})
+        answer = encode_answer(
+            solutions=sols,
+            active=active,
+            energies=energies,
+            num_occurrences=occ,
+            num_variables=c16.num_qubits,
+            timing={"qpu_access_time": 1.0},
+        )
         for decode in (decode_qp_numpy, decode_qp):
             out = decode({"type": ptype, "answer": dict(answer)})
             full = np.asarray(out["solutions"])
@@ -90,9 +96,19 @@ def test_every_solver_description_is_a_client_structured_solver():
         props = solver.properties
         assert solver.qpu and solver.name == emulated.name and solver.graph_id
         assert props["emulated"] is True and props["device_kind"] == "simulated" and "emulated" in props["tags"]
-        for key in ("num_reads_range", "annealing_time_range", "problem_run_duration_range", "h_range", "j_range",
-                    "extended_j_range", "max_anneal_schedule_points", "default_programming_thermalization",
-                    "default_readout_thermalization", "problem_timing_data", "parameters"):
+        for key in (
+            "num_reads_range",
+            "annealing_time_range",
+            "problem_run_duration_range",
+            "h_range",
+            "j_range",
+            "extended_j_range",
+            "max_anneal_schedule_points",
+            "default_programming_thermalization",
+            "default_readout_thermalization",
+            "problem_timing_data",
+            "parameters",
+        ):
             assert key in props, key
         assert props["num_qubits"] == nominal_qubits(emulated.target.family, emulated.target.shape)
         assert len(solver.nodes) == emulated.target.graph.number_of_nodes()
@@ -116,9 +132,12 @@ def test_plain_ocean_script_samples_through_the_service(sapi):
     frustrated model (brute force), energies that are the model's own, problem id, label and timing."""
     from dwave.system import EmbeddingComposite
 
-    bqm = dimod.BinaryQuadraticModel({i: 0.3 * (-1) ** i for i in range(6)},
-                                     {(i, j): 1.0 for i, j in itertools.combinations(range(6), 2) if (i + j) % 3},
-                                     0.7, "SPIN")
+    bqm = dimod.BinaryQuadraticModel(
+        {i: 0.3 * (-1) ** i for i in range(6)},
+        {(i, j): 1.0 for i, j in itertools.combinations(range(6), 2) if (i + j) % 3},
+        0.7,
+        "SPIN",
+    )
     ground = min(bqm.energy(dict(zip(range(6), s))) for s in itertools.product((-1, 1), repeat=6))
     with _sampler(sapi, solver={"topology__type": "pegasus"}) as qpu:
         assert qpu.solver.name == "emulated_Advantage_P16" and qpu.properties["emulated"] is True
@@ -143,12 +162,14 @@ def test_timing_is_what_the_client_estimates_and_the_answer_modes(sapi):
         assert len(raw) == 50 and set(raw.record.num_occurrences) == {1}
         assert len(hist) <= 8 and hist.record.num_occurrences.sum() == 50
         assert len({tuple(r) for r in hist.record.sample}) == len(hist)
-        assert set(np.unique(qubo.record.sample)) <= {0, 1} and np.allclose(qubo.record.energy, qubo.data_vectors["energy"])
+        assert set(np.unique(qubo.record.sample)) <= {0, 1} and np.allclose(
+            qubo.record.energy, qubo.data_vectors["energy"]
+        )
         est = qpu.solver.estimate_qpu_access_time(3, num_reads=50, annealing_time=35.0, readout_thermalization=5.0)
         assert raw.info["timing"]["qpu_access_time"] == pytest.approx(est)
         assert raw.info["timing"]["qpu_anneal_time_per_sample"] == 35.0
         # 2000Q: readout 10^2.2975 us per read, delay 20.54 + 5 us, programming 10536.81 + 1000 us
-        assert est == pytest.approx(50 * (35.0 + 10 ** 2.2975416678181597 + 25.54) + 11536.81)
+        assert est == pytest.approx(50 * (35.0 + 10**2.2975416678181597 + 25.54) + 11536.81)
 
 
 def test_bad_submissions_and_failed_problems_are_the_clients_errors(sapi):
@@ -191,11 +212,20 @@ def test_one_job_gets_one_status_and_an_unknown_id_is_404(sapi, c16):
     u, v = c16.couplers[0]
     data = encode_problem_as_qp(_client_solver(c16), {u: 1.0}, {(u, v): -0.5})
     with Problems(endpoint=sapi.endpoint, token=sapi.token) as api:
-        status = api.submit_problem(data=ProblemData.model_validate(data), params={"num_reads": 5},
-                                    solver=_client_solver(c16).identity, type="ising", label="single")
+        status = api.submit_problem(
+            data=ProblemData.model_validate(data),
+            params={"num_reads": 5},
+            solver=_client_solver(c16).identity,
+            type="ising",
+            label="single",
+        )
         assert status.label == "single" and status.status in ("PENDING", "IN_PROGRESS", "COMPLETED")
-    r = requests.get(sapi.endpoint + "problems/", params={"id": "no-such-problem", "timeout": 5},
-                     headers={"X-Auth-Token": sapi.token}, timeout=10)
+    r = requests.get(
+        sapi.endpoint + "problems/",
+        params={"id": "no-such-problem", "timeout": 5},
+        headers={"X-Auth-Token": sapi.token},
+        timeout=10,
+    )
     assert r.status_code == 404 and "no-such-problem" in r.json()["error_msg"]
 
 
@@ -215,8 +245,9 @@ def test_cancel_a_queued_problem_and_find_problems_by_label(sapi):
         with pytest.raises(CanceledFutureError):
             second.result()
         first.result()
-    listed = requests.get(sapi.endpoint + "problems/", params={"label": "long one"},
-                          headers={"X-Auth-Token": sapi.token}, timeout=10).json()
+    listed = requests.get(
+        sapi.endpoint + "problems/", params={"label": "long one"}, headers={"X-Auth-Token": sapi.token}, timeout=10
+    ).json()
     assert [p["id"] for p in listed] == [first.id] and listed[0]["status"] == "COMPLETED"
     status = requests.get(sapi.endpoint + f"problems/{second.id}/", headers={"X-Auth-Token": sapi.token}, timeout=10)
     assert status.json()["status"] == "CANCELLED"
@@ -229,8 +260,12 @@ def test_samples_depend_on_the_seed_and_the_problem_only(c16):
     u, v = c16.couplers[0]
     # weak and unscaled, so that every read is close to a coin toss per qubit
     data = encode_problem_as_qp(_client_solver(c16), {u: 0.001, v: -0.001}, {(u, v): 0.001})
-    job = {"solver": c16.identity, "data": data, "type": "ising",
-           "params": {"num_reads": 300, "answer_mode": "raw", "auto_scale": False}}
+    job = {
+        "solver": c16.identity,
+        "data": data,
+        "type": "ising",
+        "params": {"num_reads": 300, "answer_mode": "raw", "auto_scale": False},
+    }
 
     def answers(seed):
         store = ProblemStore([c16], seed=seed)
@@ -245,6 +280,7 @@ def test_samples_depend_on_the_seed_and_the_problem_only(c16):
     assert answers(1)[0] != a[0]
 
 
+@pytest.mark.e2e
 def test_service_command_starts_reports_and_stops_cleanly(tmp_path):
     """--yield removes that share of qubits (a new graph_id); SIGTERM stops it with exit code 0; a
     missing token or a bad setting is one line and exit code 2."""
@@ -262,9 +298,12 @@ def test_service_command_starts_reports_and_stops_cleanly(tmp_path):
         assert service.proc.wait(timeout=30) == 0
     assert "atmexp.sapi: stopped" in service.log.read_text()
     env = {k: v for k, v in os.environ.items() if k != "ATMEXP_SAPI_TOKEN"}
-    for args, message in ((["--port", "0"], "give --token"),
-                          (["--token", "t", "--set", "noise_h_sigma=-1"], "noise_h_sigma=-1"),
-                          (["--token", "t", "--solvers", "chimera_c99"], "chimera_c99")):
-        out = subprocess.run([sys.executable, "-m", "atmexp.sapi", *args], capture_output=True, text=True, env=env,
-                             timeout=120)
+    for args, message in (
+        (["--port", "0"], "give --token"),
+        (["--token", "t", "--set", "noise_h_sigma=-1"], "noise_h_sigma=-1"),
+        (["--token", "t", "--solvers", "chimera_c99"], "chimera_c99"),
+    ):
+        out = subprocess.run(
+            [sys.executable, "-m", "atmexp.sapi", *args], capture_output=True, text=True, env=env, timeout=120
+        )
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr

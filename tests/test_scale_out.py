@@ -20,15 +20,14 @@ import sys
 import tempfile
 import time
 import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import pytest
 from mlflow.tracking import MlflowClient
-
 from test_sweeps import QUICK
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.e2e]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -77,9 +76,19 @@ def make_server(backend: str, tmp: Path) -> Iterator[str]:
     log = tmp / "server.log"
     with open(log, "w") as out:
         proc = subprocess.Popen(
-            ["make", "-C", str(ROOT), "server", f"SERVER_BACKEND={backend}", f"SERVER_PORT={port}",
-             f"SERVER_ARTIFACTS={tmp / 'server-artifacts'}"],
-            stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True,
+            [
+                "make",
+                "-C",
+                str(ROOT),
+                "server",
+                f"SERVER_BACKEND={backend}",
+                f"SERVER_PORT={port}",
+                f"SERVER_ARTIFACTS={tmp / 'server-artifacts'}",
+            ],
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
         )
     uri = f"http://127.0.0.1:{port}"
     try:
@@ -103,8 +112,14 @@ def make_server(backend: str, tmp: Path) -> Iterator[str]:
 
 def sweep(tmp: Path, *args: str, env: dict | None = None, timeout: float = 1800) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "-m", "atmexp", "-m", f"hydra.sweep.dir={tmp / 'sweep'}", *args]
-    return subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=timeout,
-                          env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})})
+    return subprocess.run(
+        cmd,
+        cwd=tmp,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
+    )
 
 
 def parent_and_children(uri: str):
@@ -143,27 +158,64 @@ class Postgres:
 
     def run(self, tool: str, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
         kw = dict(user="postgres", group="postgres", extra_groups=[]) if self.as_postgres else {}
-        res = subprocess.run([str(self.bindir / tool), *args], capture_output=True, text=True, timeout=timeout,
-                             cwd=self.base, stdin=subprocess.DEVNULL,
-                             env={"PATH": os.environ.get("PATH", ""), "HOME": str(self.base), "LC_ALL": "C"}, **kw)
+        res = subprocess.run(
+            [str(self.bindir / tool), *args],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            cwd=self.base,
+            stdin=subprocess.DEVNULL,
+            env={"PATH": os.environ.get("PATH", ""), "HOME": str(self.base), "LC_ALL": "C"},
+            **kw,
+        )
         if res.returncode != 0:
-            raise RuntimeError(f"{tool} {' '.join(args)} exited with {res.returncode}:\n{res.stderr}{res.stdout}"
-                               f"\n{tail(self.log)}")
+            raise RuntimeError(
+                f"{tool} {' '.join(args)} exited with {res.returncode}:\n{res.stderr}{res.stdout}\n{tail(self.log)}"
+            )
         return res
 
     def start(self) -> None:
-        self.run("initdb", "-D", str(self.data), "-U", "postgres", "--auth-local=trust",
-                 "--auth-host=scram-sha-256", "-E", "UTF8", "--locale=C", "--no-sync")
-        opts = (f"-c listen_addresses=127.0.0.1 -c port={self.port} -c unix_socket_directories={self.base} "
-                "-c fsync=off")
+        self.run(
+            "initdb",
+            "-D",
+            str(self.data),
+            "-U",
+            "postgres",
+            "--auth-local=trust",
+            "--auth-host=scram-sha-256",
+            "-E",
+            "UTF8",
+            "--locale=C",
+            "--no-sync",
+        )
+        opts = f"-c listen_addresses=127.0.0.1 -c port={self.port} -c unix_socket_directories={self.base} -c fsync=off"
         self.run("pg_ctl", "-D", str(self.data), "-l", str(self.log), "-o", opts, "-w", "-t", "60", "start")
         self.sql("postgres", f"CREATE ROLE mlflow LOGIN PASSWORD '{self.password}'")
         self.sql("postgres", "CREATE DATABASE mlflow OWNER mlflow")
 
     def sql(self, db: str, query: str) -> list[list[str]]:
         """Rows of ``query`` as the superuser, over the cluster's own socket."""
-        res = self.run("psql", "-h", str(self.base), "-p", str(self.port), "-U", "postgres", "-d", db,
-                       "-v", "ON_ERROR_STOP=1", "-X", "-q", "-t", "-A", "-F", "|", "-c", query)
+        res = self.run(
+            "psql",
+            "-h",
+            str(self.base),
+            "-p",
+            str(self.port),
+            "-U",
+            "postgres",
+            "-d",
+            db,
+            "-v",
+            "ON_ERROR_STOP=1",
+            "-X",
+            "-q",
+            "-t",
+            "-A",
+            "-F",
+            "|",
+            "-c",
+            query,
+        )
         return [line.split("|") for line in res.stdout.splitlines() if line]
 
     def stop(self) -> None:
@@ -210,8 +262,15 @@ def postgres() -> Iterator[Postgres]:
 
 def test_make_server_on_postgresql_records_a_twenty_job_sweep(tmp_path, postgres):
     with make_server(postgres.uri, tmp_path) as uri:
-        res = sweep(tmp_path, "tracking=server", f"tracking.uri={uri}", *QUICK, "solver.seed=range(0,20)",
-                    "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
+        res = sweep(
+            tmp_path,
+            "tracking=server",
+            f"tracking.uri={uri}",
+            *QUICK,
+            "solver.seed=range(0,20)",
+            "hydra/launcher=joblib",
+            "hydra.launcher.n_jobs=2",
+        )
         assert res.returncode == 0, res.stderr[-3000:]
         parent, kids = parent_and_children(uri)
         assert parent.info.status == "FINISHED"
@@ -224,8 +283,9 @@ def test_make_server_on_postgresql_records_a_twenty_job_sweep(tmp_path, postgres
     assert direct_parent.info.run_id == parent.info.run_id
     assert {k.info.run_id for k in direct_kids} == {k.info.run_id for k in kids}
     assert postgres.sql("mlflow", "SELECT status, count(*) FROM runs GROUP BY status") == [["FINISHED", "21"]]
-    children = postgres.sql("mlflow", "SELECT count(*) FROM tags WHERE key = 'mlflow.parentRunId' "
-                                      f"AND value = '{parent.info.run_id}'")
+    children = postgres.sql(
+        "mlflow", f"SELECT count(*) FROM tags WHERE key = 'mlflow.parentRunId' AND value = '{parent.info.run_id}'"
+    )
     assert children == [["20"]]
 
 
@@ -238,18 +298,29 @@ def ray_cluster() -> Iterator[dict]:
     folder; yields its address and folder. Stopping it stops only this cluster."""
     make_or_skip("ray", "Ray")
     ray = Path(sys.executable).with_name("ray")
-    probe = subprocess.run([sys.executable, "-c", "import ray, hydra_plugins.hydra_ray_launcher"],
-                           capture_output=True, text=True)
+    probe = subprocess.run(
+        [sys.executable, "-c", "import ray, hydra_plugins.hydra_ray_launcher"], capture_output=True, text=True
+    )
     if probe.returncode != 0 or not ray.exists():
-        pytest.skip(f"Ray is not importable by {sys.executable} after `make ray` (which installs into "
-                    f"{ROOT / '.venv'}): {probe.stderr.strip().splitlines()[-1:] or 'no ray script'}")
+        pytest.skip(
+            f"Ray is not importable by {sys.executable} after `make ray` (which installs into "
+            f"{ROOT / '.venv'}): {probe.stderr.strip().splitlines()[-1:] or 'no ray script'}"
+        )
     # Ray's socket paths must stay under 108 bytes: a short folder of its own in /tmp.
     temp = Path(tempfile.mkdtemp(prefix="atmexp-ray-", dir="/tmp"))
     port = free_port()
-    ports = {flag: free_port() for flag in ("--ray-client-server-port", "--node-manager-port",
-                                             "--object-manager-port", "--metrics-export-port",
-                                             "--dashboard-agent-listen-port", "--dashboard-agent-grpc-port",
-                                             "--runtime-env-agent-port")}
+    ports = {
+        flag: free_port()
+        for flag in (
+            "--ray-client-server-port",
+            "--node-manager-port",
+            "--object-manager-port",
+            "--metrics-export-port",
+            "--dashboard-agent-listen-port",
+            "--dashboard-agent-grpc-port",
+            "--runtime-env-agent-port",
+        )
+    }
     base = 20000 + secrets.randbelow(20000)
     log = temp / "ray-start.log"
     # Ray asks for a token by default (token authentication): one of this cluster's own, given
@@ -257,12 +328,27 @@ def ray_cluster() -> Iterator[dict]:
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_TOKEN": secrets.token_hex(32)}
     with open(log, "w") as out:
         proc = subprocess.Popen(
-            [str(ray), "start", "--head", "--block", "--node-ip-address=127.0.0.1", f"--port={port}",
-             f"--temp-dir={temp}", "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats",
-             f"--min-worker-port={base}", f"--max-worker-port={base + 200}",
-             *(f"{flag}={p}" for flag, p in ports.items())],
-            stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True,
-            cwd=temp, env=env,
+            [
+                str(ray),
+                "start",
+                "--head",
+                "--block",
+                "--node-ip-address=127.0.0.1",
+                f"--port={port}",
+                f"--temp-dir={temp}",
+                "--num-cpus=2",
+                "--include-dashboard=false",
+                "--disable-usage-stats",
+                f"--min-worker-port={base}",
+                f"--max-worker-port={base + 200}",
+                *(f"{flag}={p}" for flag, p in ports.items()),
+            ],
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+            cwd=temp,
+            env=env,
         )
     try:
         deadline = time.time() + 180
@@ -281,15 +367,21 @@ def ray_cluster() -> Iterator[dict]:
 def test_ray_sweep_runs_every_job_on_the_cluster_as_a_child_run(tmp_path, ray_cluster):
     with make_server(f"sqlite:///{tmp_path / 'server.db'}", tmp_path) as uri:
         # Two jobs at a time on the head's two CPUs; RAY_ADDRESS is how `address: auto` finds it.
-        res = sweep(tmp_path, "hydra/launcher=atmexp_ray", "hydra.launcher.ray.remote.num_cpus=1",
-                    "tracking=server", f"tracking.uri={uri}", *QUICK, "solver.seed=0,1,2,3",
-                    env={**ray_cluster["env"], "RAY_ADDRESS": ray_cluster["address"]})
+        res = sweep(
+            tmp_path,
+            "hydra/launcher=atmexp_ray",
+            "hydra.launcher.ray.remote.num_cpus=1",
+            "tracking=server",
+            f"tracking.uri={uri}",
+            *QUICK,
+            "solver.seed=0,1,2,3",
+            env={**ray_cluster["env"], "RAY_ADDRESS": ray_cluster["address"]},
+        )
         assert res.returncode == 0, res.stderr[-3000:]
         parent, kids = parent_and_children(uri)
         assert parent.info.status == "FINISHED"
         assert len(kids) == 4 and all(k.info.status == "FINISHED" for k in kids)
         assert sorted(int(k.data.params["solver.seed"]) for k in kids) == [0, 1, 2, 3]
     # Each job ran in a worker of this cluster: its log there names its run.
-    worker_logs = "".join(p.read_text(errors="replace")
-                          for p in ray_cluster["temp"].glob("session_*/logs/worker-*"))
+    worker_logs = "".join(p.read_text(errors="replace") for p in ray_cluster["temp"].glob("session_*/logs/worker-*"))
     assert all(f"run {k.info.run_id} FINISHED" in worker_logs for k in kids), res.stdout[-3000:]

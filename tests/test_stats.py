@@ -8,10 +8,10 @@ import networkx as nx
 import numpy as np
 import pytest
 
+from atmexp.errors import UserError
 from atmexp.instances import Instance
 from atmexp.instances.graph import Component
 from atmexp.instances.select import select_component
-from atmexp.errors import UserError
 from atmexp.instances.stats import _exact_dp, degree_fit, degree_histogram, minor_min_width, treewidth, treewidth_slope
 
 

@@ -10,11 +10,26 @@ import time
 
 import pytest
 
-
-QUICK = ["instance=random", "instance.num_flights=4", "instance.num_conflicts=4", "solver=sa",
-         "solver.num_reads=50", "solver.num_sweeps=50", "embedding.tries=1", "metrics.bootstrap_resamples=50"]
-METRICS = {"success_probability", "r99", "t99_us", "c_max", "physical_qubits", "optimal_total_delay",
-           "feasible_fraction", "time_sampling_s"}
+QUICK = [
+    "instance=random",
+    "instance.num_flights=4",
+    "instance.num_conflicts=4",
+    "solver=sa",
+    "solver.num_reads=50",
+    "solver.num_sweeps=50",
+    "embedding.tries=1",
+    "metrics.bootstrap_resamples=50",
+]
+METRICS = {
+    "success_probability",
+    "r99",
+    "t99_us",
+    "c_max",
+    "physical_qubits",
+    "optimal_total_delay",
+    "feasible_fraction",
+    "time_sampling_s",
+}
 
 
 def sweep_runs(cli):
@@ -43,10 +58,18 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     # store is slow to answer the first poll (a sweep of four sometimes finished before the kill).
     seeds = list(range(8))
     args = [*QUICK, f"solver.seed={','.join(map(str, seeds))}"]
-    cmd = [sys.executable, "-m", "atmexp", "-m", f"tracking.uri={cli.uri}",
-           f"hydra.sweep.dir={cli.tmp / 'sweep1'}", *args]
-    proc = subprocess.Popen(cmd, cwd=cli.tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    cmd = [
+        sys.executable,
+        "-m",
+        "atmexp",
+        "-m",
+        f"tracking.uri={cli.uri}",
+        f"hydra.sweep.dir={cli.tmp / 'sweep1'}",
+        *args,
+    ]
+    proc = subprocess.Popen(
+        cmd, cwd=cli.tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     deadline = time.time() + 300
     parent_file = cli.tmp / "sweep1" / "mlflow_parent.json"
     while time.time() < deadline:
@@ -81,6 +104,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_jobs(cli):
     assert len([k for k in kids if k.info.status == "FINISHED"]) >= 2 * len(seeds)  # everything ran again
 
 
+@pytest.mark.e2e
 def test_forced_sweep_marks_the_abandoned_parent_killed(tmp_path):
     """+force=true after a killed sweep: the old parent (still RUNNING) becomes KILLED and names its
     successor; a FINISHED parent of the same sweep keeps its status."""

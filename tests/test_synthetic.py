@@ -9,15 +9,8 @@ import numpy as np
 import pytest
 
 from atmexp.data.airports import AIRPORTS, CITY_PAIRS
-from atmexp.data.routing import (
-    RouteGrid,
-    WindGraph,
-    cumulative_times_s,
-    great_circle_km,
-    resample_polyline,
-    to_unit,
-    from_unit,
-)
+from atmexp.data.geodesy import from_unit, great_circle_km, to_unit
+from atmexp.data.routing import RouteGrid, WindGraph, cumulative_times_s, resample_polyline
 from atmexp.data.synthetic import (
     DEFAULT_SEED,
     SyntheticDayParams,
@@ -63,8 +56,9 @@ def test_airports_are_sane():
             assert a.region == "EU"
             assert 36 < a.latitude < 66 and -25 < a.longitude < 20 and 0 <= a.utc_offset_h <= 2
     # A spot check against published coordinates (JFK 40.64 N 73.78 W, LHR 51.47 N 0.45 W).
-    assert great_circle_km(AIRPORTS["JFK"].latitude, AIRPORTS["JFK"].longitude,
-                           AIRPORTS["LHR"].latitude, AIRPORTS["LHR"].longitude) == pytest.approx(5540, abs=20)
+    assert great_circle_km(
+        AIRPORTS["JFK"].latitude, AIRPORTS["JFK"].longitude, AIRPORTS["LHR"].latitude, AIRPORTS["LHR"].longitude
+    ) == pytest.approx(5540, abs=20)
     pairs = [(a, b) for a, b, _ in CITY_PAIRS]
     assert len(pairs) == len(set(pairs))
     assert all(w > 0 for _, _, w in CITY_PAIRS)
@@ -118,7 +112,7 @@ def test_schedule_has_the_two_banks():
     assert all(p.origin in NA for p in east) and all(p.origin not in NA for p in west)
 
     def local_h(p):
-        return ((p.departure_min / 60.0 + AIRPORTS[p.origin].utc_offset_h) % 24.0)
+        return (p.departure_min / 60.0 + AIRPORTS[p.origin].utc_offset_h) % 24.0
 
     east_h = np.array([local_h(p) for p in east])
     west_h = np.array([local_h(p) for p in west])

@@ -13,8 +13,17 @@ from atmexp.data.trajectories import Trajectories
 from atmexp.errors import UserError
 
 
-def _line(flight="AAL1", date="2012-07-29", wind="1.5", time="100", speed="480.0", alt="35000",
-          lat="50.0", lon="-30.0", last=""):
+def _line(
+    flight="AAL1",
+    date="2012-07-29",
+    wind="1.5",
+    time="100",
+    speed="480.0",
+    alt="35000",
+    lat="50.0",
+    lon="-30.0",
+    last="",
+):
     return "\t".join((flight, date, wind, time, speed, alt, lat, lon, last)) + "\n"
 
 
@@ -43,8 +52,9 @@ def _table(seed=0, nf=7) -> Trajectories:
         la += rng.uniform(-89.9, 89.9, n).tolist()
         lo += rng.uniform(-179.9, 179.9, n).tolist()
         al += [float(rng.integers(290, 411) * 100)] * n
-    return Trajectories(np.array(fl), np.array(mi), np.array(la), np.array(lo), np.array(al),
-                        tuple(f"FLT{f:03d}" for f in range(nf)))
+    return Trajectories(
+        np.array(fl), np.array(mi), np.array(la), np.array(lo), np.array(al), tuple(f"FLT{f:03d}" for f in range(nf))
+    )
 
 
 def test_reads_numbering_and_order(tmp_path):
@@ -142,9 +152,11 @@ def test_row_problems_name_file_line_field(tmp_path, kind, bad_line, field):
 
 @pytest.mark.parametrize(
     "minutes, problem",
-    [([100, 101, 101, 102], "not strictly increasing"),
-     ([100, 102, 103], "a gap"),
-     ([103, 102, 104], "not strictly increasing")],
+    [
+        ([100, 101, 101, 102], "not strictly increasing"),
+        ([100, 102, 103], "a gap"),
+        ([103, 102, 104], "not strictly increasing"),
+    ],
 )
 def test_flight_problems(tmp_path, minutes, problem):
     lines = _good_lines() + [_line(flight="C3", time=str(m)) for m in minutes]
@@ -161,8 +173,12 @@ def test_flight_problems(tmp_path, minutes, problem):
 
 
 def test_skip_bad_row_that_makes_a_gap_drops_the_flight(tmp_path):
-    lines = _good_lines() + [_line(flight="C3", time="1"), _line(flight="C3", time="2", lat="x"),
-                             _line(flight="C3", time="3"), _line(flight="D4", time="9")]
+    lines = _good_lines() + [
+        _line(flight="C3", time="1"),
+        _line(flight="C3", time="2", lat="x"),
+        _line(flight="C3", time="3"),
+        _line(flight="D4", time="9"),
+    ]
     traj, report = read_trajdata(_write(tmp_path, lines), on_error="skip")
     assert (report.rows_read, report.rows_skipped, report.flights_skipped) == (12, 1, 1)
     assert traj.names == ("B2", "A1", "D4")

@@ -10,16 +10,15 @@ import dimod
 import networkx as nx
 import numpy as np
 import pytest
+from conftest import FAST
 
+from atmexp.data.study import study_statistics
 from atmexp.instances.generator import random_instance
 from atmexp.metrics.evaluate import Bootstrap, evaluate
-from atmexp.plots.aggregate import fig14_jf_sweep, fig16_success_vs_cmax
+from atmexp.plots.aggregate.annealing import fig14_jf_sweep, fig16_success_vs_cmax
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
 from atmexp.solvers.embedded import reunembed, sample_embedded
 from atmexp.solvers.sampling import Samples
-from atmexp.tasks.common import study_statistics
-
-from conftest import FAST
 
 BOOT = Bootstrap(resamples=50)
 
@@ -78,8 +77,12 @@ def reads(tiny):
 
 def raw_sampleset(rows) -> dimod.SampleSet:
     labels = sorted(rows[0][0])
-    return dimod.SampleSet.from_samples(([[r[0][v] for v in labels] for r in rows], labels), dimod.SPIN,
-                                        energy=np.zeros(len(rows)), num_occurrences=[r[1] for r in rows])
+    return dimod.SampleSet.from_samples(
+        ([[r[0][v] for v in labels] for r in rows], labels),
+        dimod.SPIN,
+        energy=np.zeros(len(rows)),
+        num_occurrences=[r[1] for r in rows],
+    )
 
 
 def shares(rows, total: int) -> tuple[float, float, float]:
@@ -93,8 +96,17 @@ def test_hand_built_reads_give_the_hand_counted_shares(tiny, reads, method):
     raw = raw_sampleset(reads)
     total = 12  # 10 reads came back of 12 requested: the missing two count as failures
     logical = reunembed(raw, q.bqm, chains, chain_break=method)
-    samples = Samples(logical, "hand", "simulated", total, wall_s=1.0, time_per_read_us=20.0,
-                      t99_basis="anneal_time", raw=raw, chains=chains)
+    samples = Samples(
+        logical,
+        "hand",
+        "simulated",
+        total,
+        wall_s=1.0,
+        time_per_read_us=20.0,
+        t99_basis="anneal_time",
+        raw=raw,
+        chains=chains,
+    )
     m = evaluate(q, e_min, samples, bootstrap=BOOT)
     intact, unrepaired, repaired = shares(reads, total)
     assert (intact, unrepaired, repaired) == pytest.approx((7 / 12, 3 / 12, 5 / 12))
@@ -131,18 +143,32 @@ class FixedReads(dimod.Sampler, dimod.Structured):
     def sample(self, bqm, num_reads=1, **kw):
         labels = sorted(bqm.variables)
         samples = [[r[0][v] for v in labels] for r in self.rows]
-        return dimod.SampleSet.from_samples((samples, labels), dimod.SPIN, energy=bqm.energies((samples, labels)),
-                                            num_occurrences=[r[1] for r in self.rows])
+        return dimod.SampleSet.from_samples(
+            (samples, labels),
+            dimod.SPIN,
+            energy=bqm.energies((samples, labels)),
+            num_occurrences=[r[1] for r in self.rows],
+        )
 
 
 def test_through_the_embedding_composite(tiny, reads):
     """The same reads as a device's answer through FixedEmbeddingComposite (sample_embedded)."""
     q, e_min, _, chains = tiny
     qubits = sorted(qb for c in chains.values() for qb in c)
-    out = sample_embedded(q.bqm, FixedReads(reads, qubits), chains=chains, chain_strength=1.0,
-                          chain_break="minimize_energy", num_reads=10)
-    samples = Samples(out.logical, "hand", "simulated", 10, wall_s=1.0, time_per_read_us=20.0,
-                      t99_basis="anneal_time", raw=out.raw, chains=chains)
+    out = sample_embedded(
+        q.bqm, FixedReads(reads, qubits), chains=chains, chain_strength=1.0, chain_break="minimize_energy", num_reads=10
+    )
+    samples = Samples(
+        out.logical,
+        "hand",
+        "simulated",
+        10,
+        wall_s=1.0,
+        time_per_read_us=20.0,
+        t99_basis="anneal_time",
+        raw=out.raw,
+        chains=chains,
+    )
     m = evaluate(q, e_min, samples, bootstrap=BOOT).values
     intact, unrepaired, repaired = shares(reads, 10)
     assert m["intact_fraction"] == pytest.approx(intact)
@@ -158,11 +184,26 @@ def test_chains_of_one_qubit_keep_the_raw_reads_physical(tiny, reads):
     chains = {v: (10 + k,) for k, v in enumerate(q.variables)}
     v0 = list(chains)[0]
     rows = [(physical(chains, opt), 3), (physical(chains, dict(opt, **{v0: 1 - opt[v0]})), 7)]
-    out = sample_embedded(q.bqm, FixedReads(rows, sorted(c[0] for c in chains.values())), chains=chains,
-                          chain_strength=1.0, chain_break="minimize_energy", num_reads=10)
+    out = sample_embedded(
+        q.bqm,
+        FixedReads(rows, sorted(c[0] for c in chains.values())),
+        chains=chains,
+        chain_strength=1.0,
+        chain_break="minimize_energy",
+        num_reads=10,
+    )
     assert sorted(out.raw.variables) == sorted(c[0] for c in chains.values())
-    samples = Samples(out.logical, "hand", "simulated", 10, wall_s=1.0, time_per_read_us=20.0,
-                      t99_basis="anneal_time", raw=out.raw, chains=chains)
+    samples = Samples(
+        out.logical,
+        "hand",
+        "simulated",
+        10,
+        wall_s=1.0,
+        time_per_read_us=20.0,
+        t99_basis="anneal_time",
+        raw=out.raw,
+        chains=chains,
+    )
     m = evaluate(q, e_min, samples, bootstrap=BOOT).values
     assert m["intact_fraction"] == 1.0
     assert m["success_probability_unrepaired"] == pytest.approx(0.3)
@@ -173,8 +214,17 @@ def test_no_reads_intact_and_no_reference(tiny, reads):
     q, e_min, _, chains = tiny
     broken = [r for r in reads if not r[2]]
     raw = raw_sampleset(broken)
-    samples = Samples(reunembed(raw, q.bqm, chains, chain_break="minimize_energy"), "hand", "simulated", 3,
-                      wall_s=1.0, time_per_read_us=20.0, t99_basis="anneal_time", raw=raw, chains=chains)
+    samples = Samples(
+        reunembed(raw, q.bqm, chains, chain_break="minimize_energy"),
+        "hand",
+        "simulated",
+        3,
+        wall_s=1.0,
+        time_per_read_us=20.0,
+        t99_basis="anneal_time",
+        raw=raw,
+        chains=chains,
+    )
     m = evaluate(q, e_min, samples, bootstrap=BOOT).values
     assert m["intact_fraction"] == 0.0 and m["success_probability_unrepaired"] == 0.0
     assert m["success_probability"] == pytest.approx(2 / 3)
@@ -205,8 +255,12 @@ def test_emulator_run_and_its_replay_log_unrepaired_p(cli):
         assert m["intact_fraction"] == 1.0
     assert run.data.tags["unrepaired"].startswith("raw reads")
     # replay re-unembeds the raw reads: with discard, p is the unrepaired p of the original run
-    res = cli("task=replay", f"task.run_id={run.info.run_id}", "embedding.chain_break=discard",
-              "metrics.bootstrap_resamples=50")
+    res = cli(
+        "task=replay",
+        f"task.run_id={run.info.run_id}",
+        "embedding.chain_break=discard",
+        "metrics.bootstrap_resamples=50",
+    )
     assert res.returncode == 0, res.stderr
     (replay,) = [r for r in cli.runs() if r.info.run_id != run.info.run_id]
     r = replay.data.metrics
@@ -219,18 +273,31 @@ def test_emulator_run_and_its_replay_log_unrepaired_p(cli):
 
 
 def _row(fp, strength, p, pu, *, c_max=5.0, intact=0.5, cbf=0.1):
-    return {"status": "FINISHED", "instance_fingerprint": fp, "discretization.delay_step": "6",
-            "embedding.chain_strength": str(strength), "success_probability": p,
-            "success_probability_unrepaired": pu, "intact_fraction": intact, "chain_break_fraction": cbf,
-            "c_max": c_max, "num_flights": 5.0}
+    return {
+        "status": "FINISHED",
+        "instance_fingerprint": fp,
+        "discretization.delay_step": "6",
+        "embedding.chain_strength": str(strength),
+        "success_probability": p,
+        "success_probability_unrepaired": pu,
+        "intact_fraction": intact,
+        "chain_break_fraction": cbf,
+        "c_max": c_max,
+        "num_flights": 5.0,
+    }
 
 
 def test_fig14_draws_both_curves(tmp_path):
     # two embeddings per J_F; at the weakest J_F the repaired p is the largest, unrepaired p the smallest
-    rows = [_row("a", 0.125, 0.62, 0.05, intact=0.1, cbf=0.53), _row("a", 0.125, 0.30, 0.02),
-            _row("a", 0.5, 0.40, 0.35), _row("a", 0.5, 0.20, 0.15),
-            _row("a", 1.0, 0.10, 0.10), _row("a", 1.0, 0.05, 0.05)]
-    out = fig14_jf_sweep(rows, [], study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
+    rows = [
+        _row("a", 0.125, 0.62, 0.05, intact=0.1, cbf=0.53),
+        _row("a", 0.125, 0.30, 0.02),
+        _row("a", 0.5, 0.40, 0.35),
+        _row("a", 0.5, 0.20, 0.15),
+        _row("a", 1.0, 0.10, 0.10),
+        _row("a", 1.0, 0.05, 0.05),
+    ]
+    out = fig14_jf_sweep(rows, study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
     table = {e["j_f"]: e for e in out.tables["fig14_curves"]}
     assert sorted(table) == [-1.0, -0.5, -0.125]
     assert table[-0.125]["p_max"] == 0.62 and table[-0.125]["p_unrepaired_max"] == 0.05
@@ -242,7 +309,7 @@ def test_fig14_draws_both_curves(tmp_path):
     assert (tmp_path / "f.png").stat().st_size > 0
     # runs without the metric (older runs): the repaired curve alone, no unrepaired metrics
     old = [{k: v for k, v in r.items() if k != "success_probability_unrepaired"} for r in rows]
-    out = fig14_jf_sweep(old, [], study=study_statistics(), options={}, fetch=None, out=tmp_path / "g.png")
+    out = fig14_jf_sweep(old, study=study_statistics(), options={}, fetch=None, out=tmp_path / "g.png")
     assert "jf_opt_unrepaired" not in out.metrics and out.metrics["jf_opt"] == -0.125
     assert all(math.isnan(e["p_unrepaired_max"]) for e in out.tables["fig14_curves"])
 
@@ -260,17 +327,22 @@ def test_fig14_plots_the_unrepaired_lines(tmp_path, monkeypatch):
 
     monkeypatch.setattr(plt.Axes, "plot", spy)
     rows = [_row("a", 0.25, 0.5, 0.1), _row("a", 1.0, 0.2, 0.2)]
-    fig14_jf_sweep(rows, [], study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
+    fig14_jf_sweep(rows, study=study_statistics(), options={}, fetch=None, out=tmp_path / "f.png")
     assert drawn["max over embeddings (the study's)"] == [0.2, 0.5]
     assert drawn["max, unrepaired (chains intact)"] == [0.2, 0.1]
     assert drawn["median, unrepaired"] == [0.2, 0.1]
 
 
 def test_fig16_best_over_jf_for_both(tmp_path):
-    rows = [_row("a", 0.25, 0.50, 0.05, c_max=4.0), _row("a", 1.0, 0.30, 0.25, c_max=10.0),
-            _row("b", 0.25, 0.10, 0.00, c_max=28.0), _row("b", 1.0, 0.05, 0.04, c_max=40.0)]
-    out = fig16_success_vs_cmax(rows, [], study=study_statistics(), options={"precision_limit": 30},
-                                fetch=None, out=tmp_path / "g.png")
+    rows = [
+        _row("a", 0.25, 0.50, 0.05, c_max=4.0),
+        _row("a", 1.0, 0.30, 0.25, c_max=10.0),
+        _row("b", 0.25, 0.10, 0.00, c_max=28.0),
+        _row("b", 1.0, 0.05, 0.04, c_max=40.0),
+    ]
+    out = fig16_success_vs_cmax(
+        rows, study=study_statistics(), options={"precision_limit": 30}, fetch=None, out=tmp_path / "g.png"
+    )
     points = {e["instance_fingerprint"]: e for e in out.tables["fig16_points"]}
     assert (points["a"]["p"], points["a"]["p_unrepaired_same_run"], points["a"]["p_unrepaired"]) == (0.50, 0.05, 0.25)
     assert (points["a"]["c_max"], points["a"]["c_max_unrepaired"]) == (4.0, 10.0)

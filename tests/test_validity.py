@@ -5,7 +5,8 @@ from __future__ import annotations
 import dimod
 import pytest
 
-from atmexp.exact.validity import _box_shaped, certified_weights, infeasible_minimum, validity_map
+from atmexp.exact.infeasible import infeasible_minimum
+from atmexp.exact.validity import _box_shaped, certified_weights, validity_map
 from atmexp.instances import Instance
 from atmexp.instances.generator import random_instance
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
@@ -17,10 +18,14 @@ class BruteForce:
     """Every assignment's (f_delay, f_encoding, f_conflict), enumerated once by dimod.ExactSolver."""
 
     def __init__(self, inst: Instance, grid: DelayGrid):
-        parts = {name: build_qubo(inst, grid=grid, weights=PenaltyWeights(**w)) for name, w in (
-            ("delay", dict(encoding=0.0, conflict=0.0, delay=1.0)),
-            ("encoding", dict(encoding=1.0, conflict=0.0, delay=0.0)),
-            ("conflict", dict(encoding=0.0, conflict=1.0, delay=0.0)))}
+        parts = {
+            name: build_qubo(inst, grid=grid, weights=PenaltyWeights(**w))
+            for name, w in (
+                ("delay", dict(encoding=0.0, conflict=0.0, delay=1.0)),
+                ("encoding", dict(encoding=1.0, conflict=0.0, delay=0.0)),
+                ("conflict", dict(encoding=0.0, conflict=1.0, delay=0.0)),
+            )
+        }
         q = parts["delay"]
         ss = dimod.ExactSolver().sample(q.bqm)
         samples = ss.record.sample[:, [ss.variables.index(v) for v in q.variables]]
@@ -44,8 +49,9 @@ def brute_validity(inst: Instance, grid: DelayGrid, lam_e: float, lam_c: float) 
 def test_map_equals_brute_force(seed):
     inst = random_instance(num_flights=3, num_conflicts=3, time_window=5, max_spread=3, seed=seed)
     grid = DelayGrid(delay_step=3, max_delay=15)  # 3 flights × 6 values = 18 qubits
-    vm = validity_map(inst, grid=grid, lambdas_encoding=LAMBDAS, lambdas_conflict=LAMBDAS, refine_steps=2,
-                      exact_steps=2, workers=1)
+    vm = validity_map(
+        inst, grid=grid, lambdas_encoding=LAMBDAS, lambdas_conflict=LAMBDAS, refine_steps=2, exact_steps=2, workers=1
+    )
     assert vm.status == "ok"
     bf = BruteForce(inst, grid)
     for a, le in enumerate(LAMBDAS):
@@ -88,8 +94,9 @@ def test_box_shape_detection_on_hand_built_maps():
 
 def test_infeasible_grid_gives_an_all_invalid_map():
     inst = Instance(flights=(0, 1, 2), conflicts=((0, 1), (0, 2), (1, 2)), time_limits=((0, 0),) * 3)
-    vm = validity_map(inst, grid=DelayGrid(delay_step=18, max_delay=18), lambdas_encoding=(1.0, 2.0),
-                      lambdas_conflict=(1.0, 2.0))
+    vm = validity_map(
+        inst, grid=DelayGrid(delay_step=18, max_delay=18), lambdas_encoding=(1.0, 2.0), lambdas_conflict=(1.0, 2.0)
+    )
     assert vm.status == "infeasible" and not any(v for row in vm.valid for v in row)
 
 
@@ -124,7 +131,7 @@ def test_infeasible_minimum_at_large_weights_equals_brute_force(seed):
 @pytest.mark.parametrize("seed", range(4))
 def test_bound_shortcut_and_solve_agree_with_brute_force(seed):
     # Both paths of infeasible_minimum: the candidate attaining min(λ_e, λ_c), and the RC2 solve.
-    from atmexp.exact.validity import _bound_attained
+    from atmexp.exact.infeasible import _bound_attained
 
     inst = random_instance(num_flights=3, num_conflicts=2 + seed % 2, time_window=4, max_spread=3, seed=40 + seed)
     grid = DelayGrid(delay_step=3, max_delay=12)

@@ -8,7 +8,7 @@ flight j at minute t. A *conflict* k is a cluster of such rows and keeps
 so that with departure delays d_i, d_j it becomes real iff −Δ_t − Δ_max < d_i − d_j < Δ_t − Δ_min.
 A cluster of one row is a *point* conflict, a longer one a *parallel* conflict.
 
-Two rules (MODEL.md §2):
+Two rules (docs/model.md §2):
 
 ``"study"`` (default; what produced the published counts)
     Sort the rows of each pair by (s, t). Consecutive rows belong to one cluster when both s and
@@ -42,13 +42,13 @@ over runs (seconds for millions of rows).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from atmexp.conflicts.detect import RawConflicts
-
-RULES = ("study", "strict")
+from atmexp.errors import check_choice
 
 # Study rule: consecutive rows stay in one cluster while both minutes advance by at most this.
 _STUDY_MAX_STEP = 2
@@ -104,8 +104,20 @@ def _from_labels(raw: RawConflicts, starts: np.ndarray, rule: str) -> Conflicts:
     delta = raw.s - raw.t
     if len(starts) == 0:
         z = np.zeros(0, dtype=np.int64)
-        return Conflicts(z, z.copy(), z.copy(), z.copy(), z.copy(), np.zeros(0, dtype=bool),
-                         z.copy(), z.copy(), z.copy(), z.copy(), raw.max_delay, rule)
+        return Conflicts(
+            z,
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            np.zeros(0, dtype=bool),
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            raw.max_delay,
+            rule,
+        )
     rows = np.diff(np.r_[starts, len(delta)])
     return Conflicts(
         i=raw.i[starts].astype(np.int64),
@@ -130,10 +142,7 @@ def _study_starts(raw: RawConflicts) -> np.ndarray:
     new = np.empty(len(i), dtype=bool)
     new[0] = True
     new[1:] = (
-        (i[1:] != i[:-1])
-        | (j[1:] != j[:-1])
-        | (s[1:] - s[:-1] > _STUDY_MAX_STEP)
-        | (t[1:] - t[:-1] > _STUDY_MAX_STEP)
+        (i[1:] != i[:-1]) | (j[1:] != j[:-1]) | (s[1:] - s[:-1] > _STUDY_MAX_STEP) | (t[1:] - t[:-1] > _STUDY_MAX_STEP)
     )
     return np.flatnonzero(new)
 
@@ -196,6 +205,32 @@ def _strict_labels(raw: RawConflicts) -> np.ndarray:
     return labels
 
 
+def _cluster_study(raw: RawConflicts) -> Conflicts:
+    return _from_labels(raw, _study_starts(raw), "study")
+
+
+def _cluster_strict(raw: RawConflicts) -> Conflicts:
+    labels = _strict_labels(raw)
+    # Labels are unique per pair and increase with (i, j), so a stable sort by label groups
+    # each cluster contiguously and keeps the (i, j, first row) order.
+    order = np.argsort(labels, kind="stable")
+    grouped = RawConflicts(
+        i=raw.i[order],
+        j=raw.j[order],
+        s=raw.s[order],
+        t=raw.t[order],
+        max_delay=raw.max_delay,
+        delta_t=raw.delta_t,
+    )
+    lab = labels[order]
+    starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]]) if len(lab) else lab
+    return _from_labels(grouped, starts, "strict")
+
+
+_CLUSTERERS: dict[str, Callable[[RawConflicts], Conflicts]] = {"study": _cluster_study, "strict": _cluster_strict}
+RULES: tuple[str, ...] = tuple(_CLUSTERERS)
+
+
 def cluster_conflicts(raw: RawConflicts, *, rule: str = "study") -> Conflicts:
     """Cluster the raw conflicts of each flight pair under ``rule`` ("study" or "strict").
 
@@ -208,18 +243,11 @@ def cluster_conflicts(raw: RawConflicts, *, rule: str = "study") -> Conflicts:
     >>> c.delta_min.tolist(), c.delta_max.tolist(), c.parallel.tolist()
     ([5, -1], [5, -1], [True, False])
     """
-    if rule == "study":
-        return _from_labels(raw, _study_starts(raw), rule)
-    if rule == "strict":
-        labels = _strict_labels(raw)
-        # Labels are unique per pair and increase with (i, j), so a stable sort by label groups
-        # each cluster contiguously and keeps the (i, j, first row) order.
-        order = np.argsort(labels, kind="stable")
-        grouped = RawConflicts(
-            i=raw.i[order], j=raw.j[order], s=raw.s[order], t=raw.t[order],
-            max_delay=raw.max_delay, delta_t=raw.delta_t,
-        )
-        lab = labels[order]
-        starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]]) if len(lab) else lab
-        return _from_labels(grouped, starts, rule)
-    raise ValueError(f"unknown clustering rule {rule!r}; expected one of {RULES}")
+    check_choice("rule", rule, RULES, error=ValueError)
+    return _CLUSTERERS[rule](raw)
+
+
+def check_dataset(cfg, root) -> None:
+    """``dataset.cluster_rule`` names a rule: the dataset group's rule that the clustering owns
+    (the composing layer, :mod:`atmexp.config`, runs it with the dataset's own checks)."""
+    check_choice("dataset.cluster_rule", cfg.cluster_rule, RULES)

@@ -19,6 +19,10 @@ def dataset_conflicts(dataset_cfg, max_delay: int, *, cache: DiskCache | None = 
 
     if cache is None or not cache.enabled:
         return compute()
-    key = {"file": file_sha256(dataset_cfg.path), "on_error": dataset_cfg.on_error,
-           "rule": dataset_cfg.cluster_rule, "max_delay": max_delay}
+    key = {
+        "file": file_sha256(dataset_cfg.path),
+        "on_error": dataset_cfg.on_error,
+        "rule": dataset_cfg.cluster_rule,
+        "max_delay": max_delay,
+    }
     return cache.get_or_compute("conflicts", key, compute)[0]

@@ -2,16 +2,17 @@ r"""Raw conflict detection: every pair of trajectory points of different flights
 in space, in altitude and in time.
 
 Two points (i, s) and (j, t) of flights i ≠ j form a *raw conflict* for a maximum delay d_max when
-all three strict inequalities hold (MODEL.md §2):
+all three strict inequalities hold (docs/model.md §2):
 
 .. math::
 
     \mathrm{gc}(x_{i,s}, x_{j,t}) < Δ_x, \qquad |h_{i,s} - h_{j,t}| < 1000\,\mathrm{ft},
     \qquad |s - t| < d_{max} + Δ_t
 
-with the great-circle distance gc computed by the haversine formula (:func:`great_circle_km`,
-Earth radius 6371.21 km, Δ_x = 30 NM = 55.56 km, Δ_t = 3 min). Rows are reported once per
-unordered point pair, as (i, j, s, t) with i < j and s flight i's minute, sorted by (i, j, s, t).
+with the great-circle distance gc computed by the haversine formula
+(:func:`~atmexp.data.geodesy.great_circle_km`, Earth radius 6371.21 km, Δ_x = 30 NM = 55.56 km,
+Δ_t = 3 min). Rows are reported once per unordered point pair, as (i, j, s, t) with i < j and s
+flight i's minute, sorted by (i, j, s, t).
 
 Since the time window W = d_max + Δ_t is strict, the raw conflicts for a smaller d_max are exactly
 the rows with |s − t| < d + Δ_t of those for a larger one (:meth:`RawConflicts.restrict`): detect
@@ -46,36 +47,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from atmexp.data.geodesy import great_circle_km, to_unit
 from atmexp.data.trajectories import Trajectories
 from atmexp.standards import DELTA_ALT_FT, DELTA_T_MIN, DELTA_X_KM, EARTH_RADIUS_KM
 
 # Relative inflation of the chord radius of the KD-tree prefilter: the chord and the haversine
 # value each carry a relative rounding error near 1e-15, so 1e-6 can never drop a true pair.
 _CHORD_SLACK = 1e-6
-
-
-def great_circle_km(
-    lat1: np.ndarray,
-    lon1: np.ndarray,
-    lat2: np.ndarray,
-    lon2: np.ndarray,
-    *,
-    earth_radius_km: float = EARTH_RADIUS_KM,
-) -> np.ndarray:
-    """Haversine great-circle distance in km between points given in degrees.
-
-    ``2 R asin(sqrt(sin²(Δφ/2) + cos φ1 cos φ2 sin²(Δλ/2)))``; the one formula whose value decides
-    the distance test of a raw conflict.
-
-    >>> round(float(great_circle_km(0.0, 0.0, 0.0, 1.0)), 3)
-    111.199
-    """
-    phi1 = np.radians(lat1)
-    phi2 = np.radians(lat2)
-    dphi = phi2 - phi1
-    dlam = np.radians(np.asarray(lon2) - np.asarray(lon1))
-    h = np.sin(dphi / 2.0) ** 2 + np.cos(phi1) * np.cos(phi2) * np.sin(dlam / 2.0) ** 2
-    return 2.0 * earth_radius_km * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,7 +85,7 @@ class RawConflicts:
     def __len__(self) -> int:
         return len(self.i)
 
-    def restrict(self, max_delay: int) -> "RawConflicts":
+    def restrict(self, max_delay: int) -> RawConflicts:
         """The raw conflicts for a smaller ``max_delay``: the rows with |s − t| < max_delay + Δ_t.
 
         Exact (not an approximation) because every condition is strict; order is kept.
@@ -132,13 +110,6 @@ class RawConflicts:
     def as_set(self) -> set[tuple[int, int, int, int]]:
         """The rows as a Python set of (i, j, s, t); for tests and small days only."""
         return set(zip(self.i.tolist(), self.j.tolist(), self.s.tolist(), self.t.tolist()))
-
-
-def _unit_vectors(lat_deg: np.ndarray, lon_deg: np.ndarray) -> np.ndarray:
-    phi = np.radians(lat_deg)
-    lam = np.radians(lon_deg)
-    cos_phi = np.cos(phi)
-    return np.column_stack((cos_phi * np.cos(lam), cos_phi * np.sin(lam), np.sin(phi)))
 
 
 class _RowPacking:
@@ -184,7 +155,7 @@ def detect_raw_conflicts(
     earth_radius_km: float = EARTH_RADIUS_KM,
     workers: int | None = None,
 ) -> RawConflicts:
-    """All raw conflicts of ``traj`` for ``max_delay`` (MODEL.md §2), exact.
+    """All raw conflicts of ``traj`` for ``max_delay`` (docs/model.md §2), exact.
 
     ``workers`` threads run the per-cell KD-tree queries (default: the CPU count, at most 8); the
     result does not depend on it. Raises ``ValueError`` for a negative ``max_delay`` or
@@ -220,7 +191,7 @@ def detect_raw_conflicts(
 
     # Work on cell-sorted copies: every job then reads two contiguous slices.
     flight, minute, lat, lon, alt = flight[order], minute[order], lat[order], lon[order], alt_o
-    xyz = _unit_vectors(lat, lon)
+    xyz = to_unit(lat, lon)
     angle = min(delta_x_km / earth_radius_km, np.pi)
     radius = 2.0 * np.sin(angle / 2.0) * (1.0 + _CHORD_SLACK)
     packing = _RowPacking(int(flight.max()) + 1, int(minute.min()), int(minute.max()))

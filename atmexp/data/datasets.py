@@ -5,7 +5,8 @@
 - ``trajdata``: any file in the study's format, e.g. the real NASA day: ``dataset.path=…``.
 
 ``on_error``: raise (stop at the first bad row, naming file, line and field) or skip (drop bad
-rows and flights, log and record how many). ``cluster_rule``: study | strict (MODEL.md §2).
+rows and flights, log and record how many). ``cluster_rule``: study | strict (docs/model.md §2), the
+clustering's own choice, checked by :func:`atmexp.conflicts.cluster.check_dataset`.
 """
 
 from __future__ import annotations
@@ -17,9 +18,8 @@ from pathlib import Path
 
 from omegaconf import MISSING, OmegaConf
 
-from atmexp.conflicts.cluster import RULES
 from atmexp.data.trajdata import ON_ERROR
-from atmexp.errors import UserError
+from atmexp.errors import UserError, check_choice
 from atmexp.registry import Registry
 
 log = logging.getLogger(__name__)
@@ -52,10 +52,7 @@ class SyntheticDatasetConfig(DatasetConfig):
 
 
 def _check(cfg, root) -> None:
-    if cfg.on_error not in ON_ERROR:
-        raise UserError(f"dataset.on_error={cfg.on_error!r} is not allowed; allowed values: {', '.join(ON_ERROR)}")
-    if cfg.cluster_rule not in RULES:
-        raise UserError(f"dataset.cluster_rule={cfg.cluster_rule!r} is not allowed; allowed values: {', '.join(RULES)}")
+    check_choice("dataset.on_error", cfg.on_error, ON_ERROR)
     if OmegaConf.is_missing(cfg, "path"):
         raise UserError("dataset.path is required: give dataset.path=/path/to/day.trajdata(.gz)")
 

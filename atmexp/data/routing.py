@@ -38,38 +38,17 @@ from scipy import sparse
 from scipy.ndimage import gaussian_filter1d
 from scipy.sparse.csgraph import dijkstra
 
-from atmexp.data import libm
+from atmexp.data import geodesy, libm
 from atmexp.data.wind import JetStream, ground_speed
 from atmexp.standards import EARTH_RADIUS_KM
 
 
-def to_unit(lat_deg: np.ndarray, lon_deg: np.ndarray) -> np.ndarray:
-    """Unit vectors (…, 3) on the sphere for latitudes/longitudes in degrees."""
-    la, lo = np.radians(lat_deg), np.radians(lon_deg)
-    c = libm.cos(la)
-    return np.stack([c * libm.cos(lo), c * libm.sin(lo), libm.sin(la)], axis=-1)
-
-
-def from_unit(xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(latitude, longitude) in degrees of (…, 3) vectors (normalised first)."""
-    n = xyz / np.linalg.norm(xyz, axis=-1, keepdims=True)
-    return np.degrees(libm.arcsin(np.clip(n[..., 2], -1.0, 1.0))), np.degrees(libm.arctan2(n[..., 1], n[..., 0]))
-
-
-def great_circle_km(lat1, lon1, lat2, lon2) -> np.ndarray:
-    """Haversine great-circle distance in km."""
-    p1, p2 = np.radians(lat1), np.radians(lat2)
-    dp, dl = p2 - p1, np.radians(np.asarray(lon2) - np.asarray(lon1))
-    h = libm.sin(dp / 2) ** 2 + libm.cos(p1) * libm.cos(p2) * libm.sin(dl / 2) ** 2
-    return 2.0 * EARTH_RADIUS_KM * libm.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
-
-
 def _course_and_midpoint(lat1, lon1, lat2, lon2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Course (degrees clockwise from north) at the great-circle midpoint, and the midpoint."""
-    a, b = to_unit(lat1, lon1), to_unit(lat2, lon2)
+    a, b = geodesy.to_unit(lat1, lon1, ufuncs=libm), geodesy.to_unit(lat2, lon2, ufuncs=libm)
     m = a + b
     m /= np.linalg.norm(m, axis=-1, keepdims=True)
-    mlat, mlon = from_unit(m)
+    mlat, mlon = geodesy.from_unit(m, ufuncs=libm)
     d = b - a  # chord direction, tangent at the midpoint
     la, lo = np.radians(mlat), np.radians(mlon)
     east = np.stack([-libm.sin(lo), libm.cos(lo), np.zeros_like(lo)], axis=-1)
@@ -100,7 +79,7 @@ def segment_times_xyz(a: np.ndarray, b: np.ndarray, *, tas_ms: float | np.ndarra
 
 def flight_time_s(lat1, lon1, lat2, lon2, *, tas_ms: float | np.ndarray, wind: JetStream) -> np.ndarray:
     """Time (s) to fly the great-circle segment(s) at airspeed ``tas_ms`` through ``wind``."""
-    dist_m = great_circle_km(lat1, lon1, lat2, lon2) * 1000.0
+    dist_m = geodesy.great_circle_km(lat1, lon1, lat2, lon2, ufuncs=libm) * 1000.0
     course, mlat, mlon = _course_and_midpoint(lat1, lon1, lat2, lon2)
     u, v = wind.wind(mlat, mlon)
     return dist_m / ground_speed(tas_ms, course, u, v)
@@ -218,7 +197,7 @@ class WindGraph:
             return self._routes[key]
         lat, lon = self.lattice_path(origin, dest)
         g = self.grid
-        xyz = smooth_path(to_unit(lat, lon), resample_km=g.resample_km, smooth_km=g.smooth_km)
+        xyz = smooth_path(geodesy.to_unit(lat, lon, ufuncs=libm), resample_km=g.resample_km, smooth_km=g.smooth_km)
         if g.relax_spacing_km > 0:
             xyz = relax_route(xyz, wind=self.wind, tas_ms=self.tas_ms, spacing_km=g.relax_spacing_km,
                               max_shift_km=g.relax_max_shift_km)

@@ -40,26 +40,7 @@ physics, so that the conflict graph it produces has the same structure:
    descent (``descent_km`` before the destination), sampled at every integer minute of the clock,
    at the flight's constant level. Climb and descent are left out as in the study's data set.
 
-Calibration notes (issue 17; the figures are ``bench/calibrate_synthetic.py`` with one knob put
-back at a time). The day before had every level open to every flight, peaked at FL350 (40 % of
-the traffic on one level): its largest component at d_max = 60 was that level's flights, east
-and west together (390 flights, 5,996 conflicts against the study's 257 and 4,068), and its
-components were thin (γ 0.05-0.15). Two mechanisms moved it:
-
-- *Levels by direction outside the track hours* (``off_bank_levels="semicircular"``): off-bank
-  flights can meet only their own direction on a level. It is what raised γ (at d_max = 9/12/18:
-  0.069/0.083/0.102 with ``"any"``, 0.100/0.123/0.157 with it) and it moved isolated flights and
-  components from +23 % and +25 % (at their worst d_max) to −22 % and −23 %.
-- *The level bell* (centre FL337.6 eastbound, FL339.8 westbound, two or three levels carrying the
-  bulk instead of one): it shrank the largest component from 358 flights and 6,407 conflicts (the
-  old weights) to 293 and 4,203, and raw conflicts from +31 % to +15 %.
-
-Wider lateral offsets (25.7 km, from 15) took raw conflicts from +24 % to +15 % and isolated
-flights from −27 % to −22 % (worst d_max); the banks' spreads (52.9 and 38.9 min, from 46.1 and
-48.5) and the off-bank share (27.7 %, from 31.4 %) changed no target by more than 10 points.
-The remaining weak spots are isolated flights and components at d_max 36-60 (−12..−23 %). The
-organised tracks themselves (one route for many city pairs) and Mach-number spacing on a track
-were not needed and are not modelled.
+How its parameters were chosen, one mechanism at a time: ``docs/synthetic-day.md``.
 
 Everything random comes from one ``numpy.random.Generator`` seeded by ``seed``: same parameters
 and seed give bit-identical arrays, on any x86-64 CPU (the transcendentals are the C library's,
@@ -76,11 +57,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from atmexp.data import libm
+from atmexp.data import geodesy, libm
 from atmexp.data.airports import AIRPORTS, CITY_PAIRS
-from atmexp.data.routing import RouteGrid, WindGraph, cumulative_km, cumulative_times_s, from_unit, positions_at
+from atmexp.data.routing import RouteGrid, WindGraph, cumulative_km, cumulative_times_s, positions_at
 from atmexp.data.trajectories import Trajectories
 from atmexp.data.wind import JetStream
+from atmexp.errors import not_allowed
 from atmexp.standards import EARTH_RADIUS_KM
 
 FT_M = 0.3048
@@ -282,7 +264,7 @@ def schedule(params: SyntheticDayParams, *, seed: int) -> list[FlightPlan]:
                 cum = np.cumsum([w for _, w in allowed])
                 plans[k] = replace(plans[k], flight_level=int(fl[np.searchsorted(cum / cum[-1], pick[k], side="right")]))
     elif params.off_bank_levels != "any":
-        raise ValueError(f"off_bank_levels={params.off_bank_levels!r} is not allowed; allowed values: any, semicircular")
+        raise ValueError(not_allowed("off_bank_levels", params.off_bank_levels, ("any", "semicircular")))
     plans.sort(key=lambda p: (p.departure_min, p.origin, p.dest, p.flight_level, p.mach))
     numbers: dict[str, int] = {}
     named = []
@@ -342,7 +324,7 @@ def generate_day(params: SyntheticDayParams, *, seed: int = DEFAULT_SEED,
         # Minutes of the clock from top of climb (at departure + climb_min) to top of descent.
         n_min = int(np.floor((t_tod - t_toc) / 60.0)) + 1
         elapsed = t_toc + 60.0 * np.arange(n_min)
-        lat, lon = from_unit(positions_at(xyz, times_s, elapsed))
+        lat, lon = geodesy.from_unit(positions_at(xyz, times_s, elapsed), ufuncs=libm)
         cols["flight"].append(np.full(n_min, f, dtype=np.int64))
         cols["minute"].append(p.departure_min + params.climb_min + np.arange(n_min, dtype=np.int64))
         cols["latitude"].append(lat)

@@ -1,6 +1,6 @@
 """The study's TrajDataV2 trajectory format: reader and writer.
 
-One row per trajectory point, tab-separated, no header, 9 fields (MODEL.md §1)::
+One row per trajectory point, tab-separated, no header, 9 fields (docs/model.md §1)::
 
     flight  date  wind  time  speed  altitude  latitude  longitude  <empty>
 

@@ -18,8 +18,9 @@ from atmexp.qubo.ising import max_abs_coefficient
 from atmexp.registry import Registry
 
 #: ``embedding.chain_strength_mode``: how ``embedding.chain_strength`` becomes |J_F| in Ising units.
-CHAIN_STRENGTH_MODES = Registry("chain-strength mode", key="embedding.chain_strength_mode",
-                                packages=("atmexp.embedding",))
+CHAIN_STRENGTH_MODES = Registry(
+    "chain-strength mode", key="embedding.chain_strength_mode", packages=("atmexp.embedding",)
+)
 
 
 def embedded_ising(

@@ -15,11 +15,10 @@ from dataclasses import dataclass
 import minorminer
 import networkx as nx
 import numpy as np
-
-from atmexp.progress import progress as progress_of
 from dwave.embedding import is_valid_embedding
 
 from atmexp.fingerprint import fingerprint
+from atmexp.progress import progress as progress_of
 
 
 @dataclass(frozen=True)
@@ -104,7 +103,9 @@ def find_embedding(
         elapsed = time.perf_counter() - t0
         ok = bool(emb) and is_valid_embedding(emb, source, target)
         size = sum(len(c) for c in emb.values()) if ok else 0
-        records.append(EmbeddingTry(int(s), ok, size, max((len(c) for c in emb.values()), default=0) if ok else 0, elapsed))
+        records.append(
+            EmbeddingTry(int(s), ok, size, max((len(c) for c in emb.values()), default=0) if ok else 0, elapsed)
+        )
         if ok and (best is None or size < sum(len(c) for c in best.values())):
             best = emb
     if best is None:

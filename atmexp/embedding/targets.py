@@ -1,4 +1,4 @@
-"""D-Wave hardware graphs (MODEL.md §5), with optional qubit yield or faulty qubits.
+"""D-Wave hardware graphs (docs/model.md §5), with optional qubit yield or faulty qubits.
 
 ============  ==========================  ==========
 name          device                      graph
@@ -24,10 +24,10 @@ graph of a real solver.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
-from typing import Sequence
 
 import dwave_networkx as dnx
 import networkx as nx
@@ -91,7 +91,7 @@ def family_graph(family: str, shape, *, node_list=None, edge_list=None) -> nx.Gr
     raise ValueError(f"topology type {family!r} is not one of {', '.join(FAMILIES)}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _full(name: str) -> nx.Graph:
     family, shape, _ = TARGETS[name]
     return family_graph(family, shape)
@@ -136,8 +136,9 @@ def make_target(
 ) -> Target:
     """The hardware graph ``name`` (or from ``properties_file``), minus missing qubits."""
     if name == DEVICE_TARGET:
-        raise UserError("embedding.target=device is the working graph of the device a solver opens; "
-                        "it needs solver=dwave_qpu")
+        raise UserError(
+            "embedding.target=device is the working graph of the device a solver opens; it needs solver=dwave_qpu"
+        )
     if name == PROPERTIES_TARGET:
         if not properties_file:
             raise UserError("embedding.target=solver_properties needs embedding.properties_file=/path/props.json")

@@ -3,14 +3,8 @@ penalty-weight validity maps, and the pipeline's reference energy."""
 
 from atmexp.exact.continuous import D0Max, UnboundedOptimum, d0_max, unbounded_optimum
 from atmexp.exact.delay_maxsat import DelaySolution, solve_delays
-from atmexp.exact.validity import (
-    BoundaryPoint,
-    CertifiedWeights,
-    ValidityMap,
-    certified_weights,
-    infeasible_minimum,
-    validity_map,
-)
+from atmexp.exact.infeasible import infeasible_minimum
+from atmexp.exact.validity import BoundaryPoint, CertifiedWeights, ValidityMap, certified_weights, validity_map
 
 __all__ = [
     "BoundaryPoint",

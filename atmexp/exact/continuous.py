@@ -1,4 +1,4 @@
-r"""The unbounded (continuous) delay problem: tdc_min and d0_max (MODEL.md §7).
+r"""The unbounded (continuous) delay problem: tdc_min and d0_max (docs/model.md §7).
 
 Continuous delays d_i ∈ [0, d_max] give the same optimum as Δ_d = 1: the conflict k is real iff
 L_k < d_i − d_j < R_k with integers L_k = −Δ_t − Δ_max and R_k = Δ_t − Δ_min, and rounding every
@@ -124,8 +124,9 @@ def _solve_at(instance: Instance, horizon: int, deadline: float | None, delta_t:
     """The Δ_d = 1 solve with d_max = horizon; None for horizon 0 (handled by the callers)."""
     if horizon < 1:
         return None
-    return solve_delays(instance, grid=DelayGrid(delay_step=1, max_delay=horizon),
-                        timeout_s=_remaining(deadline), delta_t=delta_t)
+    return solve_delays(
+        instance, grid=DelayGrid(delay_step=1, max_delay=horizon), timeout_s=_remaining(deadline), delta_t=delta_t
+    )
 
 
 def unbounded_optimum(

@@ -1,6 +1,6 @@
 r"""Large-neighbourhood search for upper bounds on the exact delay problem (one reduced part).
 
-Works in step units on a :class:`~atmexp.exact.delay_maxsat._Part` (a_u − a_w ∉ [p, q] per merged
+Works in step units on a :class:`~atmexp.exact.delay_parts.DelayPart` (a_u − a_w ∉ [p, q] per merged
 interval, a_u ∈ {0, …, N_d}). Starting from a feasible assignment, it repeatedly frees a connected
 neighbourhood of k flights, keeps every other flight fixed, and re-optimises the freed flights
 exactly (order-encoded RC2 on the sub-problem, where a fixed neighbour turns each of its intervals
@@ -15,10 +15,10 @@ from __future__ import annotations
 import random
 import time
 
-from pysat.examples.rc2 import RC2
 from pysat.formula import WCNF, IDPool
 
 from atmexp.exact.ladder import exclude, forbid, integer, ladder, value
+from atmexp.exact.rc2 import TimedRC2, run
 
 
 def _sub_wcnf(nd: int, free: list[int], nbr, a: list[int], forbid_form: str) -> tuple[WCNF, list[list[int]]]:
@@ -41,8 +41,17 @@ def _sub_wcnf(nd: int, free: list[int], nbr, a: list[int], forbid_form: str) -> 
 
 
 def improve(
-    nd: int, nbr, a: list[int], *, deadline: float, size: int = 10, max_size: int = 22, seed: int = 0,
-    max_stall: int = 40, solver: str = "g3", forbid_form: str = "support",
+    nd: int,
+    nbr,
+    a: list[int],
+    *,
+    deadline: float,
+    size: int = 10,
+    max_size: int = 22,
+    seed: int = 0,
+    max_stall: int = 40,
+    solver: str = "g3",
+    forbid_form: str = "support",
 ) -> list[int]:
     """Improve the feasible assignment ``a`` (steps) by LNS until ``deadline``; returns the best
     (feasible) assignment found. The neighbourhood grows by 4 flights after ``max_stall``
@@ -74,8 +83,8 @@ def improve(
             frontier.extend(x for x in adj[w] if x not in seen)
         cur = sum(a[u] for u in free)
         wcnf, y = _sub_wcnf(nd, free, nbr, a, forbid_form)
-        with RC2(wcnf, solver=solver, exhaust=True, minz=False) as rc2:
-            model = rc2.compute()
+        with TimedRC2(wcnf, solver=solver, exhaust=True, minz=False) as rc2:
+            model = run(rc2, None)  # a small sub-problem: the caller's deadline bounds the loop
         if model is None:  # cannot happen: the current values are feasible
             stall += 1
             continue

@@ -11,20 +11,21 @@ Weights must be integers, so the coefficients are read as exact fractions (the m
 small denominators: d_max and the decimal penalty weights) and scaled by their common denominator;
 a coefficient that is not such a fraction raises ``ValueError`` rather than being rounded.
 
-RC2 proves optimality. Cost grows quickly with size; meant for up to about 60 variables.
+RC2 proves optimality (under a deadline, :mod:`atmexp.exact.rc2`). Cost grows quickly with size;
+meant for up to about 60 variables.
 """
 
 from __future__ import annotations
 
 import math
-import threading
 import time
 from dataclasses import dataclass
 from fractions import Fraction
 
 import dimod
-from pysat.examples.rc2 import RC2
 from pysat.formula import WCNF
+
+from atmexp.exact.rc2 import TimedRC2, run_within
 
 MAX_DENOMINATOR = 10**6
 
@@ -82,25 +83,12 @@ def qubo_wcnf(bqm: dimod.BinaryQuadraticModel) -> tuple[WCNF, dict, Fraction, in
     return wcnf, ids, constant, scale
 
 
-def compute_within(rc2: RC2, timeout_s: float | None) -> list[int] | None:
-    """``rc2.compute()``, interrupted after ``timeout_s`` seconds (None: no limit); None when
-    interrupted before a model."""
-    timer = threading.Timer(timeout_s, rc2.interrupt) if timeout_s else None
-    if timer:
-        timer.start()
-    try:
-        return rc2.compute(expect_interrupt=timer is not None)
-    finally:
-        if timer:
-            timer.cancel()
-
-
 def qubo_minimum(bqm: dimod.BinaryQuadraticModel, *, timeout_s: float | None = None) -> QuboMinimum:
     """min_x f(x), proven by RC2; ``timeout`` carries the lower bound reached so far."""
     t0 = time.perf_counter()
     wcnf, ids, constant, scale = qubo_wcnf(bqm)
-    with RC2(wcnf) as rc2:
-        model = compute_within(rc2, timeout_s)
+    with TimedRC2(wcnf) as rc2:
+        model = run_within(rc2, timeout_s)
         cost = rc2.cost
     elapsed = time.perf_counter() - t0
     bound = float(constant + Fraction(cost, scale))

@@ -52,8 +52,16 @@ def reference_from_delays(qubo: Qubo, solution: DelaySolution) -> Reference:
         return Reference(solution.status, None, None, None, False, solution)
     energy = float(qubo.bqm.energy(qubo.assignment(solution.delays)))
     ok = certify(qubo, energy)
-    return Reference("optimal", energy, solution.total_delay, solution.delays, ok, solution,
-                     label="certified" if ok else "uncertified", penalty_valid="true" if ok else "unknown")
+    return Reference(
+        "optimal",
+        energy,
+        solution.total_delay,
+        solution.delays,
+        ok,
+        solution,
+        label="certified" if ok else "uncertified",
+        penalty_valid="true" if ok else "unknown",
+    )
 
 
 def resolve_reference(

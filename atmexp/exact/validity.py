@@ -17,13 +17,8 @@ s = d_max (normalized) or 1 (minutes); E_feas does not depend on the penalty wei
 a relative tolerance of 1e-9): then every minimiser of f is feasible, whichever one a solver
 returns. At a tie (E_inf = E_feas) some minimiser breaks a constraint and the pair is *invalid*.
 This is what is computed here, exactly, with two solves per point: E_feas once (delay MaxSAT), and
-E_inf by weighted MaxSAT on the QUBO (:func:`~atmexp.exact.qubo_maxsat.qubo_wcnf`) plus hard
-clauses forcing a violation. The encoding supplies the violations as conjunctions of literals
-(:meth:`~atmexp.qubo.encodings.Encoding.invalid_patterns`: in one-hot "no bit set" and "bits l and
-m set"; in domain wall "y_l = 0, y_{l+1} = 1"; in binary "index above N_d"), an auxiliary p = u·v
-is wrong in three patterns, and a conflict is real when the value literals of a forbidden pair hold
-(:meth:`~atmexp.qubo.encodings.Encoding.value_literals`). Each pattern gets a selector implying its
-literals, and one clause asks that some selector holds.
+E_inf by weighted MaxSAT on the QUBO with hard clauses forcing a violation
+(:func:`~atmexp.exact.infeasible.infeasible_minimum`).
 
 **Monotone in a weight whose part is non-negative.** E_inf is a minimum of functions linear in
 (λ_e, λ_c) with slopes (f_encoding(x), f_conflict(x)). Where a part is ≥ 0 on every state (both in
@@ -54,115 +49,19 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Protocol, runtime_checkable
 
 import numpy as np
-from pysat.examples.rc2 import RC2Stratified
 
 from atmexp.exact.delay_maxsat import solve_delays
-from atmexp.progress import progress as progress_of
-from atmexp.exact.qubo_maxsat import compute_within, qubo_wcnf
+from atmexp.exact.infeasible import TIE_RTOL, infeasible_minimum
 from atmexp.exact.reference import certify
 from atmexp.instances.instance import Instance
+from atmexp.progress import progress as progress_of
 from atmexp.qubo.encodings import Encoding
 from atmexp.qubo.encodings.one_hot import OneHot
-from atmexp.qubo.model import DelayGrid, PenaltyWeights, Qubo, build_qubo
+from atmexp.qubo.model import DelayGrid, PenaltyWeights, build_qubo
 from atmexp.standards import DELTA_T_MIN
-
-TIE_RTOL = 1e-9
-
-
-@dataclass(frozen=True)
-class InfeasibleMinimum:
-    """E_inf at one weight pair; ``status`` optimal | timeout; ``sample`` one minimiser."""
-
-    status: str
-    energy: float | None
-    sample: dict[str, int] | None
-    encoding_violations: float | None  # f_encoding of the minimiser
-    conflict_violations: float | None  # f_conflict of the minimiser
-    time_s: float
-
-
-def infeasible_minimum(qubo: Qubo, *, timeout_s: float | None = None) -> InfeasibleMinimum:
-    """min f(x) over assignments that break at least one constraint (module docstring), by RC2.
-
-    ``timeout`` when ``timeout_s`` elapses (the RC2 call is interrupted; energy None). RC2 runs
-    stratified (weight levels, heaviest first; a complete algorithm with the same optimum): at
-    large penalty weights plain RC2 climbs the heavy penalty cost in steps of the small delay
-    weights (a 4-flight, 5-conflict instance at Δ_d = 3, d_max = 18, λ = 2.5: 14.5 s plain, 0.18 s
-    stratified). Before any solve, a cheap candidate that attains the encoding's lower bound on
-    E_inf is returned as it is (:func:`_bound_attained`).
-    """
-    t0 = time.perf_counter()
-    attained = _bound_attained(qubo, t0)
-    if attained is not None:
-        return attained
-    wcnf, ids, constant, scale = qubo_wcnf(qubo.bqm)
-    top = max([len(ids), wcnf.nv])
-    selectors = []
-
-    def pattern(literals) -> None:
-        """A selector t with t → every literal: t true means the pattern holds."""
-        nonlocal top
-        top += 1
-        for name, value in literals:
-            wcnf.append([-top, ids[name] if value else -ids[name]])
-        selectors.append(top)
-
-    for pats in _violation_patterns(qubo):
-        pattern(pats)
-    wcnf.append(selectors)
-    with RC2Stratified(wcnf) as rc2:
-        model = compute_within(rc2, timeout_s)
-    elapsed = time.perf_counter() - t0
-    if model is None:
-        # The hard part always has a model (every infeasible state satisfies it), so None means
-        # the call was interrupted.
-        return InfeasibleMinimum("timeout", None, None, None, None, elapsed)
-    true = {lit for lit in model if lit > 0}
-    sample = {v: int(k in true) for v, k in ids.items()}
-    return InfeasibleMinimum("optimal", float(qubo.bqm.energy(sample)), sample, *qubo.violations(sample), elapsed)
-
-
-def _violation_patterns(qubo: Qubo):
-    """Conjunctions of literals whose disjunction holds exactly on the infeasible states: a flight's
-    bits invalid, an auxiliary not equal to its product, or (valid) values in a real conflict."""
-    own = getattr(qubo.instance, "violation_patterns", None)
-    if own is not None:  # a model's own problem (atmexp.models.general)
-        yield from own(qubo)
-        return
-    enc, nd = qubo.encoding, qubo.grid.num_steps
-    for i in qubo.instance.flights:
-        yield from enc.invalid_patterns(i, nd)
-    for p, u, v in qubo.terms.products:
-        yield ((p, True), (u, False))
-        yield ((p, True), (v, False))
-        yield ((p, False), (u, True), (v, True))
-    for (i, j), (lo, hi) in zip(qubo.instance.conflicts, qubo.instance.forbidden_differences(qubo.delta_t)):
-        for a, b in qubo.grid.forbidden_pairs(lo, hi):
-            yield enc.value_literals(i, a, nd) + enc.value_literals(j, b, nd)
-
-
-def _bound_attained(qubo: Qubo, t0: float) -> InfeasibleMinimum | None:
-    r"""The minimum without a solve, when a cheap candidate attains the encoding's lower bound.
-
-    One-hot: with no negative weight, every infeasible x has f_encoding ≥ 1 or f_conflict ≥ 1 and
-    every term is ≥ 0, so E_inf ≥ min(λ_e, λ_c). Candidates: all flights at zero delay (infeasible
-    when some conflict is active there, f = λ_c · their number), and the same with one flight's
-    bits cleared (f = λ_e + λ_c · the remaining active conflicts). At large weights the bound is
-    often attained, and there the MaxSAT search is slowest (it must climb the heavy penalties)."""
-    bound = qubo.encoding.infeasible_floor(qubo.weights)
-    if bound is None:
-        return None
-    tol = TIE_RTOL * max(1.0, abs(bound))
-    for x in qubo.encoding.infeasible_candidates(qubo):
-        f_enc, f_conf = qubo.violations(x)
-        if f_enc == 0 and f_conf == 0:
-            continue  # feasible: not a candidate for E_inf
-        energy = float(qubo.bqm.energy(x))
-        if energy <= bound + tol:
-            return InfeasibleMinimum("optimal", energy, x, f_enc, f_conf, time.perf_counter() - t0)
-    return None
 
 
 @dataclass(frozen=True)
@@ -301,9 +200,111 @@ def _box_shaped(valid: list[list[bool | None]]) -> bool | None:
         return None
     last_e, last_c = len(valid) - 1, len(valid[0]) - 1
     return all(
-        valid[a][b] == (valid[a][last_c] and valid[last_e][b])
-        for a in range(len(valid)) for b in range(len(valid[0]))
+        valid[a][b] == (valid[a][last_c] and valid[last_e][b]) for a in range(len(valid)) for b in range(len(valid[0]))
     )
+
+
+class _Evaluator:
+    """Evaluates weight pairs, over ``workers`` processes (1: in this process); a context manager
+    that shuts its pool down."""
+
+    def __init__(self, job, *, workers: int, progress: bool):
+        self.job, self.workers, self.progress = job, workers, progress
+        self.pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+
+    def __enter__(self) -> _Evaluator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool:
+            self.pool.shutdown()
+
+    def __call__(self, tasks: list[tuple[float, float]], what: str) -> list[PointResult]:
+        args = [self.job(a, b) for a, b in tasks]
+        if self.pool:
+            it = self.pool.map(_evaluate, args, chunksize=max(1, len(args) // (8 * self.workers)))
+        else:
+            it = map(_evaluate, args)
+        if self.progress:
+            it = progress_of(it, desc=f"validity_map {what}", total=len(args), unit="point")
+        return list(it)
+
+
+def _grid_brackets(grid_valid, lam_e, lam_c) -> list[list]:
+    """[axis, fixed, invalid, valid] for each pair of adjacent grid points going invalid → valid:
+    along encoding (fixed λ_c), then along conflict (fixed λ_e)."""
+    brackets: list[list] = []
+    for ib, c in enumerate(lam_c):
+        for ia in range(len(lam_e) - 1):
+            lo, hi = grid_valid[ia][ib], grid_valid[ia + 1][ib]
+            if lo is False and hi is True:
+                brackets.append(["encoding", c, lam_e[ia], lam_e[ia + 1]])
+    for ia, a in enumerate(lam_e):
+        for ib in range(len(lam_c) - 1):
+            lo, hi = grid_valid[ia][ib], grid_valid[ia][ib + 1]
+            if lo is False and hi is True:
+                brackets.append(["conflict", a, lam_c[ib], lam_c[ib + 1]])
+    return brackets
+
+
+def _bisect(brackets: list[list], run, steps: int) -> list[PointResult]:
+    """Halve each bracket ``steps`` times, in place; the points evaluated. A bracket whose midpoint
+    is undecided stays as it is and is refined no further."""
+    refined: list[PointResult] = []
+    active = brackets[:]
+    for _ in range(steps):
+        if not active:
+            break
+        mids = [(0.5 * (br[2] + br[3]), br) for br in active]
+        tasks = [(m, br[1]) if br[0] == "encoding" else (br[1], m) for m, br in mids]
+        results = run(tasks, "refine")
+        refined.extend(results)
+        keep = []
+        for (m, br), r in zip(mids, results):
+            if r.valid is None:
+                continue
+            if r.valid:
+                br[3] = m
+            else:
+                br[2] = m
+            keep.append(br)
+        active = keep
+    return refined
+
+
+def _along(axis: str):
+    """(the weight along ``axis``, the fixed one) of a point."""
+    if axis == "encoding":
+        return lambda p: p.encoding, lambda p: p.conflict
+    return lambda p: p.conflict, lambda p: p.encoding
+
+
+def _boundary(points, lam_e, lam_c, switches) -> list[BoundaryPoint]:
+    """The final bracket of each grid line, rebuilt from every evaluated point (grid + refinement)."""
+    boundary = []
+    for axis in ("encoding", "conflict"):
+        key, fixed_of = _along(axis)
+        lines: dict[float, list[PointResult]] = {}
+        for p in points:
+            lines.setdefault(fixed_of(p), []).append(p)
+        for fixed in lam_c if axis == "encoding" else lam_e:
+            line = lines.get(fixed, [])
+            inval = [key(p) for p in line if p.valid is False]
+            val = [key(p) for p in line if p.valid is True]
+            if inval and val and max(inval) < min(val):
+                boundary.append(BoundaryPoint(axis, fixed, max(inval), min(val), switches.get((axis, fixed))))
+    return boundary
+
+
+def _threshold(points, axis: str) -> tuple[float | None, float | None]:
+    """(smallest valid weight along ``axis``, largest invalid one below it on the same line)."""
+    key, fixed_of = _along(axis)
+    valid_pts = [p for p in points if p.valid]
+    if not valid_pts:
+        return None, None
+    best = min(valid_pts, key=key)
+    same = [key(p) for p in points if p.valid is False and fixed_of(p) == fixed_of(best) and key(p) < key(best)]
+    return key(best), (max(same) if same else None)
 
 
 def validity_map(
@@ -340,112 +341,69 @@ def validity_map(
         raise ValueError("lambdas_encoding and lambdas_conflict must be non-empty, strictly increasing")
     sol = solve_delays(instance, grid=grid, timeout_s=timeout_s, delta_t=delta_t)
     unit = PenaltyWeights(delay_scale=delay_scale).delay_unit(grid)
-    common = dict(lambdas_encoding=lam_e, lambdas_conflict=lam_c, delay_weight=delay_weight,
-                  delay_scale=delay_scale, grid=grid)
+    common = dict(
+        lambdas_encoding=lam_e, lambdas_conflict=lam_c, delay_weight=delay_weight, delay_scale=delay_scale, grid=grid
+    )
     if sol.status != "optimal":
         status = "infeasible" if sol.status == "infeasible" else "timeout"
         fill = False if status == "infeasible" else None
         grid_valid = tuple(tuple(fill for _ in lam_c) for _ in lam_e)
-        return ValidityMap(status, valid=grid_valid, points=(), boundary=(), feasible_energy=math.inf,
-                           total_delay=None, threshold_encoding=None, threshold_encoding_invalid=None,
-                           threshold_conflict=None, threshold_conflict_invalid=None,
-                           switch_encoding=None, switch_conflict=None, box_shaped=None, time_s=time.perf_counter() - t0, **common)
+        return ValidityMap(
+            status,
+            valid=grid_valid,
+            points=(),
+            boundary=(),
+            feasible_energy=math.inf,
+            total_delay=None,
+            threshold_encoding=None,
+            threshold_encoding_invalid=None,
+            threshold_conflict=None,
+            threshold_conflict_invalid=None,
+            switch_encoding=None,
+            switch_conflict=None,
+            box_shaped=None,
+            time_s=time.perf_counter() - t0,
+            **common,
+        )
     e_feas = delay_weight * sol.total_delay / unit
     job = lambda a, b: (instance, grid, encoding, a, b, delay_weight, delay_scale, delta_t, e_feas, timeout_s)  # noqa: E731
 
-    pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
-    done_count = [0]
-
-    def run(tasks: list[tuple[float, float]], what: str) -> list[PointResult]:
-        args = [job(a, b) for a, b in tasks]
-        it = pool.map(_evaluate, args, chunksize=max(1, len(args) // (8 * workers))) if pool else map(_evaluate, args)
-        if progress:
-            it = progress_of(it, desc=f"validity_map {what}", total=len(args), unit="point")
-        out = []
-        for r in it:
-            out.append(r)
-            done_count[0] += 1
-        return out
-
-    try:
+    with _Evaluator(job, workers=workers, progress=progress) as run:
         pts = run([(a, b) for a in lam_e for b in lam_c], "grid")
         grid_valid = [[pts[ia * len(lam_c) + ib].valid for ib in range(len(lam_c))] for ia in range(len(lam_e))]
-        # Brackets: along encoding (fixed λ_c) and along conflict (fixed λ_e).
-        brackets: list[list] = []  # [axis, fixed, invalid, valid]
-        for ib, c in enumerate(lam_c):
-            for ia in range(len(lam_e) - 1):
-                lo, hi = grid_valid[ia][ib], grid_valid[ia + 1][ib]
-                if lo is False and hi is True:
-                    brackets.append(["encoding", c, lam_e[ia], lam_e[ia + 1]])
-        for ia, a in enumerate(lam_e):
-            for ib in range(len(lam_c) - 1):
-                lo, hi = grid_valid[ia][ib], grid_valid[ia][ib + 1]
-                if lo is False and hi is True:
-                    brackets.append(["conflict", a, lam_c[ib], lam_c[ib + 1]])
-        refined: list[PointResult] = []
-        allbr = [list(br) for br in brackets]
-        brackets = allbr[:]
-        for _ in range(refine_steps):
-            if not brackets:
-                break
-            mids = [(0.5 * (br[2] + br[3]), br) for br in brackets]
-            tasks = [(m, br[1]) if br[0] == "encoding" else (br[1], m) for m, br in mids]
-            results = run(tasks, "refine")
-            refined.extend(results)
-            keep = []
-            for (m, br), r in zip(mids, results):
-                if r.valid is None:
-                    continue  # undecided: keep the bracket as it is, stop refining it
-                if r.valid:
-                    br[3] = m
-                else:
-                    br[2] = m
-                keep.append(br)
-            brackets = keep
-        switches = _exact_switches(allbr, pts + refined, e_feas, run, exact_steps, encoding.monotone_axes)
-        refined.extend(switches[1])
-    finally:
-        if pool:
-            pool.shutdown()
-
-    boundary = []
-    # Rebuild the final brackets from all evaluated points (grid + refinement), per line.
-    allpts = pts + refined
-    for axis in ("encoding", "conflict"):
-        lines: dict[float, list[PointResult]] = {}
-        for p in allpts:
-            fixed, var = (p.conflict, p.encoding) if axis == "encoding" else (p.encoding, p.conflict)
-            lines.setdefault(fixed, []).append(p)
-        fixed_grid = lam_c if axis == "encoding" else lam_e
-        for fixed in fixed_grid:
-            line = lines.get(fixed, [])
-            key = (lambda p: p.encoding) if axis == "encoding" else (lambda p: p.conflict)
-            inval = [key(p) for p in line if p.valid is False]
-            val = [key(p) for p in line if p.valid is True]
-            if inval and val and max(inval) < min(val):
-                boundary.append(BoundaryPoint(axis, fixed, max(inval), min(val), switches[0].get((axis, fixed))))
+        brackets = _grid_brackets(grid_valid, lam_e, lam_c)
+        refined = _bisect(brackets, run, refine_steps)
+        switches, exact_pts = _exact_switches(brackets, pts + refined, e_feas, run, exact_steps, encoding.monotone_axes)
+    allpts = pts + refined + exact_pts
     status = "timeout" if any(p.valid is None for p in allpts) else "ok"
+    te, te_inv = _threshold(allpts, "encoding")
+    tc, tc_inv = _threshold(allpts, "conflict")
+    return ValidityMap(
+        status,
+        valid=tuple(tuple(r) for r in grid_valid),
+        points=tuple(allpts),
+        boundary=tuple(_boundary(allpts, lam_e, lam_c, switches)),
+        feasible_energy=e_feas,
+        total_delay=sol.total_delay,
+        threshold_encoding=te,
+        threshold_encoding_invalid=te_inv,
+        threshold_conflict=tc,
+        threshold_conflict_invalid=tc_inv,
+        switch_encoding=switches.get(("encoding", lam_c[-1])),
+        switch_conflict=switches.get(("conflict", lam_e[-1])),
+        box_shaped=_box_shaped(grid_valid),
+        time_s=time.perf_counter() - t0,
+        **common,
+    )
 
-    def threshold(axis: str) -> tuple[float | None, float | None]:
-        key = (lambda p: p.encoding) if axis == "encoding" else (lambda p: p.conflict)
-        valid_pts = [p for p in allpts if p.valid]
-        if not valid_pts:
-            return None, None
-        best = min(valid_pts, key=key)
-        fixed = best.conflict if axis == "encoding" else best.encoding
-        same = [key(p) for p in allpts if p.valid is False
-                and (p.conflict if axis == "encoding" else p.encoding) == fixed and key(p) < key(best)]
-        return key(best), (max(same) if same else None)
 
-    te, te_inv = threshold("encoding")
-    tc, tc_inv = threshold("conflict")
-    sw_e = switches[0].get(("encoding", lam_c[-1]))
-    sw_c = switches[0].get(("conflict", lam_e[-1]))
-    return ValidityMap(status, valid=tuple(tuple(r) for r in grid_valid), points=tuple(allpts),
-                       boundary=tuple(boundary), feasible_energy=e_feas, total_delay=sol.total_delay,
-                       threshold_encoding=te, threshold_encoding_invalid=te_inv,
-                       threshold_conflict=tc, threshold_conflict_invalid=tc_inv,
-                       switch_encoding=sw_e, switch_conflict=sw_c, box_shaped=_box_shaped(grid_valid), time_s=time.perf_counter() - t0, **common)
+@runtime_checkable
+class CertifiesWeights(Protocol):
+    """A problem whose own structure decides whether an encoding's sufficient bound holds (a model's
+    problem, :mod:`atmexp.models.general`): ``certifies(encoding, weights, optimum_energy)`` is
+    True when ``weights`` are proven valid in ``encoding`` given E* = ``optimum_energy``."""
+
+    def certifies(self, encoding: Encoding, weights: PenaltyWeights, optimum_energy: float) -> bool: ...
 
 
 @dataclass(frozen=True)
@@ -471,7 +429,8 @@ def certified_weights(
     delta_t: int = DELTA_T_MIN,
 ) -> CertifiedWeights:
     """The smallest weights the encoding's sufficient bound proves valid, plus ``margin`` of one
-    delay step's energy λ_delay Δ_d / s (:meth:`~atmexp.qubo.encodings.Encoding.certified`).
+    delay step's energy λ_delay Δ_d / s (:meth:`~atmexp.qubo.encodings.Encoding.certified`). A
+    :class:`CertifiesWeights` problem that proves no bound in ``encoding`` gets none.
 
     In all three encodings: λ_encoding = λ_conflict = E_feas + margin · λ_delay Δ_d / s.
     ``margin`` (> 0) is a fraction of one delay step's energy. Returns status ``infeasible`` or
@@ -497,10 +456,12 @@ def certified_weights(
     unit = Fraction(PenaltyWeights(delay_scale=delay_scale).delay_unit(grid)).limit_denominator()
     lam_d = Fraction(repr(float(delay_weight)))
     e_star = lam_d * Fraction(sol.total_delay) / unit
-    if hasattr(instance, "certifies") and not instance.certifies(encoding, PenaltyWeights(encoding=math.inf, conflict=math.inf), float(e_star)):
+    unbounded = PenaltyWeights(encoding=math.inf, conflict=math.inf)
+    if isinstance(instance, CertifiesWeights) and not instance.certifies(encoding, unbounded, float(e_star)):
         return CertifiedWeights(f"no bound proven for {encoding.name} in this model", None, None, None, margin)
-    lam_e, lam_c = encoding.certified(e_star, Fraction(repr(float(margin))) * lam_d * grid.delay_step / unit,
-                                      instance, grid, delta_t)
+    lam_e, lam_c = encoding.certified(
+        e_star, Fraction(repr(float(margin))) * lam_d * grid.delay_step / unit, instance, grid, delta_t
+    )
     weights = PenaltyWeights(encoding=float(lam_e), conflict=float(lam_c), delay=delay_weight, delay_scale=delay_scale)
     e_star = float(e_star)
     q = build_qubo(instance, grid=grid, weights=weights, encoding=encoding, delta_t=delta_t)

@@ -1,4 +1,4 @@
-"""The conflict graph and its connected components, the study's instances (MODEL.md §3).
+"""The conflict graph and its connected components, the study's instances (docs/model.md §3).
 
 Vertices are the flights with at least one conflict; an edge (i, j) joins a pair with at least
 one conflict (several conflicts of one pair give one edge, whose ``conflicts`` attribute counts

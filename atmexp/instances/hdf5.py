@@ -1,4 +1,4 @@
-"""The study's HDF5 instance files: export and import (MODEL.md §3).
+"""The study's HDF5 instance files: export and import (docs/model.md §3).
 
 Current layout, group ``Instance``:
 

@@ -76,15 +76,18 @@ class Instance:
         """B_k = [lo, hi] per conflict: the integer values of d_i − d_j that make it real."""
         return tuple((-delta_t - hi + 1, delta_t - lo - 1) for lo, hi in self.time_limits)
 
-    def with_study_slip(self) -> "Instance":
-        """The study's constraint-programming model of this instance (MODEL.md, slip 6): Δ_min used
+    def with_study_slip(self) -> Instance:
+        """The study's constraint-programming model of this instance (docs/model.md, slip 6): Δ_min used
         for Δ_max, so conflict k is real iff −Δ_t − Δ_min < d_i − d_j < Δ_t − Δ_min. That forbids
         fewer differences than the correct band, which starts at −Δ_t − Δ_max: not the correct model,
         kept to tell the study's findings that come from the slip from those of the traffic."""
         from dataclasses import replace
 
-        return replace(self, time_limits=tuple((lo, lo) for lo, _ in self.time_limits),
-                       name=f"{self.name} (study slip)" if self.name else "(study slip)")
+        return replace(
+            self,
+            time_limits=tuple((lo, lo) for lo, _ in self.time_limits),
+            name=f"{self.name} (study slip)" if self.name else "(study slip)",
+        )
 
     def is_conflict_free(self, delays: dict[int, int], delta_t: int = DELTA_T_MIN) -> bool:
         """True when no conflict is real under ``delays`` (minutes per flight)."""
@@ -128,22 +131,25 @@ class Instance:
         return out
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "Instance":
+    def from_dict(cls, data: dict[str, Any]) -> Instance:
         return cls(
             flights=tuple(int(f) for f in data["flights"]),
             conflicts=tuple((int(i), int(j)) for i, j in data["conflicts"]),
             time_limits=tuple((int(lo), int(hi)) for lo, hi in data["time_limits"]),
             name=str(data.get("name", "")),
             source=str(data.get("source", "")),
-            conflict_times=(tuple((int(s), int(t)) for s, t in data["conflict_times"])
-                            if data.get("conflict_times") is not None else None),
+            conflict_times=(
+                tuple((int(s), int(t)) for s, t in data["conflict_times"])
+                if data.get("conflict_times") is not None
+                else None
+            ),
         )
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1)
 
     @classmethod
-    def from_json(cls, text: str, *, where: str = "<json>") -> "Instance":
+    def from_json(cls, text: str, *, where: str = "<json>") -> Instance:
         try:
             return cls.from_dict(json.loads(text))
         except (KeyError, TypeError, ValueError) as exc:

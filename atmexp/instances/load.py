@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from atmexp.errors import UserError
+from atmexp.errors import UserError, not_allowed
 from atmexp.instances.instance import Instance, read_instance_json
 
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
@@ -39,5 +39,5 @@ def load_instance(path: str | Path, *, format: str = "auto") -> Instance:
     path = Path(path)
     fmt = detect_format(path) if format == "auto" else format
     if fmt not in READERS:
-        raise UserError(f"instance.format={format!r} is not allowed; allowed values: {', '.join(FILE_FORMATS)}")
+        raise UserError(not_allowed("instance.format", format, FILE_FORMATS))
     return READERS[fmt](path)

@@ -1,6 +1,6 @@
 """Choosing one component of the conflict graph as the instance.
 
-By ``index`` (the MODEL.md §3 numbering); by ``rank`` among the non-trivial components with at
+By ``index`` (the docs/model.md §3 numbering); by ``rank`` among the non-trivial components with at
 most ``max_flights`` flights and ``max_conflicts`` conflicts (in index order); or as the
 non-trivial component nearest to a target size (N_f, N_c): the one minimising
 |N_f − n_f|/n_f + |N_c − n_c|/n_c, ties broken by index.
@@ -8,7 +8,7 @@ non-trivial component nearest to a target size (N_f, N_c): the one minimising
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from atmexp.errors import UserError
 from atmexp.instances.graph import Component
@@ -33,13 +33,19 @@ def select_component(
             raise UserError(f"{where}.index={index} is out of range; allowed values: 0..{len(comps) - 1}")
         return comps[index]
     if rank is not None:
-        pool = [c for c in comps if not c.trivial
-                and (max_flights is None or c.num_flights <= max_flights)
-                and (max_conflicts is None or c.num_conflicts <= max_conflicts)]
+        pool = [
+            c
+            for c in comps
+            if not c.trivial
+            and (max_flights is None or c.num_flights <= max_flights)
+            and (max_conflicts is None or c.num_conflicts <= max_conflicts)
+        ]
         if not 0 <= rank < len(pool):
-            raise UserError(f"{where}.rank={rank} is out of range: {len(pool)} non-trivial components match "
-                            f"(max_flights={max_flights}, max_conflicts={max_conflicts}); allowed values: "
-                            f"0..{len(pool) - 1}")
+            raise UserError(
+                f"{where}.rank={rank} is out of range: {len(pool)} non-trivial components match "
+                f"(max_flights={max_flights}, max_conflicts={max_conflicts}); allowed values: "
+                f"0..{len(pool) - 1}"
+            )
         return pool[rank]
     if num_flights is None and num_conflicts is None:
         raise UserError(f"{where}: give {where}.index, or {where}.num_flights and/or {where}.num_conflicts")

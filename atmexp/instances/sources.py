@@ -11,12 +11,11 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Optional
 
 from omegaconf import MISSING, OmegaConf
 
 from atmexp.cache import DiskCache
-from atmexp.errors import UserError
+from atmexp.errors import UserError, check_choice
 from atmexp.instances.instance import Instance
 from atmexp.registry import Registry
 
@@ -72,9 +71,15 @@ class RandomSource:
     def make(cfg, dataset, cache: DiskCache | None) -> Instance:
         from atmexp.instances.generator import random_instance
 
-        return random_instance(num_flights=cfg.num_flights, num_conflicts=cfg.num_conflicts,
-                               time_window=cfg.time_window, max_spread=cfg.max_spread,
-                               parallel_fraction=cfg.parallel_fraction, connected=cfg.connected, seed=cfg.seed)
+        return random_instance(
+            num_flights=cfg.num_flights,
+            num_conflicts=cfg.num_conflicts,
+            time_window=cfg.time_window,
+            max_spread=cfg.max_spread,
+            parallel_fraction=cfg.parallel_fraction,
+            connected=cfg.connected,
+            seed=cfg.seed,
+        )
 
 
 @dataclass
@@ -96,8 +101,7 @@ class FileSource:
 
         if OmegaConf.is_missing(cfg, "path"):
             raise UserError("instance.path is required: give instance.path=/path/to/instance.h5 (or .json)")
-        if cfg.format not in FILE_FORMATS:
-            raise UserError(f"instance.format={cfg.format!r} is not allowed; allowed values: {', '.join(FILE_FORMATS)}")
+        check_choice("instance.format", cfg.format, FILE_FORMATS)
         if not Path(cfg.path).is_file():
             raise UserError(f"instance.path={cfg.path!r}: no such file")
 
@@ -120,12 +124,12 @@ class ComponentInstanceConfig:
 
     kind: str = "component"
     max_delay: int = 18
-    index: Optional[int] = None
-    rank: Optional[int] = None
-    max_flights: Optional[int] = None
-    max_conflicts: Optional[int] = None
-    num_flights: Optional[int] = None
-    num_conflicts: Optional[int] = None
+    index: int | None = None
+    rank: int | None = None
+    max_flights: int | None = None
+    max_conflicts: int | None = None
+    num_flights: int | None = None
+    num_conflicts: int | None = None
 
 
 def component_instance(dataset_cfg, instance_cfg, *, cache: DiskCache | None = None):
@@ -136,12 +140,24 @@ def component_instance(dataset_cfg, instance_cfg, *, cache: DiskCache | None = N
 
     num_flights, conflicts = dataset_conflicts(dataset_cfg, instance_cfg.max_delay, cache=cache)
     comps = components(conflicts, num_flights=num_flights, name_prefix=f"{dataset_cfg.name}_")
-    comp = select_component(comps, index=instance_cfg.index, rank=getattr(instance_cfg, "rank", None),
-                            max_flights=getattr(instance_cfg, "max_flights", None),
-                            max_conflicts=getattr(instance_cfg, "max_conflicts", None),
-                            num_flights=instance_cfg.num_flights, num_conflicts=instance_cfg.num_conflicts)
-    log.info("component %d of %d at d_max=%d: %d flights, %d conflicts%s", comp.index, len(comps),
-             comp.max_delay, comp.num_flights, comp.num_conflicts, " (trivial)" if comp.trivial else "")
+    comp = select_component(
+        comps,
+        index=instance_cfg.index,
+        rank=getattr(instance_cfg, "rank", None),
+        max_flights=getattr(instance_cfg, "max_flights", None),
+        max_conflicts=getattr(instance_cfg, "max_conflicts", None),
+        num_flights=instance_cfg.num_flights,
+        num_conflicts=instance_cfg.num_conflicts,
+    )
+    log.info(
+        "component %d of %d at d_max=%d: %d flights, %d conflicts%s",
+        comp.index,
+        len(comps),
+        comp.max_delay,
+        comp.num_flights,
+        comp.num_conflicts,
+        " (trivial)" if comp.trivial else "",
+    )
     return comp
 
 

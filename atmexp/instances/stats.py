@@ -1,7 +1,7 @@
-r"""Graph statistics the study reported (MODEL.md §3): the degree fit α and the treewidth slope γ.
+r"""Graph statistics the study reported (docs/model.md §3): the degree fit α and the treewidth slope γ.
 
 - **α** — the published "power-law exponent" is the least-squares slope of log10(density) against
-  degree, with degrees binned in width 5 (an exponential fit, see MODEL.md slip 4):
+  degree, with degrees binned in width 5 (an exponential fit, see docs/model.md slip 4):
 
   .. math::  \log_{10} ρ(k) = a + α\,k, \qquad ρ(k) = \frac{n_k}{5 N}
 
@@ -174,14 +174,15 @@ def treewidth(g: nx.Graph, *, exact_limit: int = EXACT_LIMIT) -> Treewidth:
     return Treewidth(lower, upper, False)
 
 
-def component_treewidths(graph: nx.Graph, comps, *, exact_limit: int = EXACT_LIMIT,
-                         cache: dict | None = None, progress=None) -> list[Treewidth]:
+def component_treewidths(
+    graph: nx.Graph, comps, *, exact_limit: int = EXACT_LIMIT, cache: dict | None = None, progress=None
+) -> list[Treewidth]:
     """:func:`treewidth` of every component's subgraph of the conflict graph ``graph``, in the order
     of ``comps``; components with the same edges (at several d_max) are solved once through
     ``cache``. ``progress`` wraps the iteration (e.g. :func:`atmexp.progress.progress`)."""
     cache = {} if cache is None else cache
     out = []
-    for comp in (progress(comps) if progress else comps):
+    for comp in progress(comps) if progress else comps:
         sub = graph.subgraph(comp.flights)
         key = tuple(sorted(tuple(sorted(e)) for e in sub.edges))
         if key not in cache:

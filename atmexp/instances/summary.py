@@ -7,7 +7,7 @@ with |s − t| < d + Δ_t (:meth:`RawConflicts.restrict`), then clusters, builds
 - ``clustered_conflicts`` = ``point_conflicts`` + ``parallel_conflicts``;
 - ``flights_in_graph`` + ``isolated_flights`` = the number of flights;
 - ``components``: connected components of the conflict graph, isolated flights excluded;
-- ``largest_component_flights`` / ``_conflicts``: the last component in the MODEL.md §3 numbering
+- ``largest_component_flights`` / ``_conflicts``: the last component in the docs/model.md §3 numbering
   (the largest; among equal sizes, the larger flight list).
 
 Time: about 1–2 s for detection plus well under a second per d_max on the 984-flight day.

@@ -1,7 +1,7 @@
 """Aggregating a sweep's child runs: a summary table and grouped medians with percentiles.
 
 The study reports the median over instances with the 35 % and 65 % percentiles as error bars
-(MODEL.md §6); :func:`grouped` computes exactly that for every metric, per value of the declared
+(docs/model.md §6); :func:`grouped` computes exactly that for every metric, per value of the declared
 grouping keys. Rows are plain dicts (``run_id``, ``status``, then params and metrics by name), so
 this module needs no MLflow.
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 

@@ -93,9 +93,14 @@ def evaluate(qubo: Qubo, reference_energy: float | None, samples: Samples, *, bo
         wall_per_read = samples.wall_s / n
         values["tts99_wall_s"] = values["r99"] * wall_per_read
         values["tts99_sweeps"] = values["r99"] * sweeps if sweeps else math.nan
-        ci = bootstrap_intervals(successes=int(occ[hits].sum()), num_reads=n, level=bootstrap.level,
-                                 resamples=bootstrap.resamples, seed=bootstrap.seed,
-                                 time_per_read_us=samples.time_per_read_us)
+        ci = bootstrap_intervals(
+            successes=int(occ[hits].sum()),
+            num_reads=n,
+            level=bootstrap.level,
+            resamples=bootstrap.resamples,
+            seed=bootstrap.seed,
+            time_per_read_us=samples.time_per_read_us,
+        )
         for name, (lo, hi) in ci.items():
             values[f"{name}_ci_low"], values[f"{name}_ci_high"] = lo, hi
         # TTS99 in other units: R99's interval times the time or the sweeps of one read
@@ -105,7 +110,9 @@ def evaluate(qubo: Qubo, reference_energy: float | None, samples: Samples, *, bo
         values["tts99_sweeps_ci_high"] = r_hi * sweeps if sweeps else math.nan
         tags["r99_censored"] = str(p == 0.0).lower()
         tags["p_convention"] = "p=0" if p == 0.0 else "p=1" if p == 1.0 else "interior"
-        tags["ci"] = f"percentile bootstrap over reads, level {bootstrap.level}, {bootstrap.resamples} resamples, seed {bootstrap.seed}"
+        tags["ci"] = (
+            f"percentile bootstrap over reads, level {bootstrap.level}, {bootstrap.resamples} resamples, seed {bootstrap.seed}"
+        )
     else:
         tags["r99_censored"] = "not_computed"
     if "chain_break_fraction" in ss.record.dtype.names and len(ss):

@@ -1,4 +1,4 @@
-r"""Success probability, R99 and T99 (MODEL.md §6).
+r"""Success probability, R99 and T99 (docs/model.md §6).
 
 p is the share of reads whose decoded logical energy equals the certified optimum E* (relative
 tolerance 1e-9). Then

@@ -1,4 +1,4 @@
-r"""The ``model`` config group: which conflict-resolution problem a run solves (MODEL.md §8).
+r"""The ``model`` config group: which conflict-resolution problem a run solves (docs/model.md §8).
 
 A *model* turns an instance (flights, conflicts with their forbidden bands B_k) and the delay grid
 into the problem the later stages solve: its QUBO in the configured encoding, its exact optimum and
@@ -40,19 +40,30 @@ from atmexp.registry import Registry
 
 MODELS = Registry("model", key="model.name", packages=("atmexp.models",))
 
+#: The study's model, and the model of a config or problem that names none.
+DEFAULT_MODEL = "departure_delay"
+
 
 @dataclass
 class ModelConfig:
     """``name``: departure_delay (the study's) | interstitial_delay | flexible_avoidance |
     exclusive_avoidance | global_lateral (docs/models.md)."""
 
-    name: str = "departure_delay"
+    name: str = DEFAULT_MODEL
+
+
+def config_model_name(cfg) -> str:
+    """The model a root config names (:data:`DEFAULT_MODEL` when it names none)."""
+    return getattr(getattr(cfg, "model", None), "name", None) or DEFAULT_MODEL
+
+
+def problem_model_name(problem) -> str:
+    """The model that built ``problem`` (:data:`DEFAULT_MODEL` for an instance, its own problem)."""
+    return getattr(problem, "model", None) or DEFAULT_MODEL
 
 
 def model_of(cfg):
-    """(model, its config) for a root config (departure delays when it names none, as runs before
-    models did)."""
+    """(model, its config) for a root config (departure delays when it names none)."""
     node = getattr(cfg, "model", None)
-    name = getattr(node, "name", None) or "departure_delay"
-    model = MODELS.get(name)
+    model = MODELS.get(config_model_name(cfg))
     return model(), (node if node is not None else model.Config())

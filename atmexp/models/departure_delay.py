@@ -1,4 +1,4 @@
-r"""The study's model: one departure delay d_i ∈ {0, Δ_d, …, d_max} per flight (MODEL.md §2–4).
+r"""The study's model: one departure delay d_i ∈ {0, Δ_d, …, d_max} per flight (docs/model.md §2–4).
 
 .. math::  \min \sum_i d_i \quad\text{s.t.}\quad d_i - d_j \notin B_k \text{ for every conflict } k = (i, j).
 
@@ -20,22 +20,31 @@ def off_grid(values: dict, grid: DelayGrid) -> list[str]:
     return [f"{key}: {v} min is not on the grid" for key, v in values.items() if v not in set(grid.values)]
 
 
-@MODELS.register("departure_delay", contains_departure_delays=True)
+@MODELS.register("departure_delay")
 class DepartureDelay:
     Config = ModelConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN,
-              dataset=None, cache=None) -> Instance:
+    def build(
+        self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None, cache=None
+    ) -> Instance:
         return instance
 
     def resolution(self, problem: Instance, values: dict[int, int]) -> Resolution:
         at = {(f, k): values[f] for k, pair in enumerate(problem.conflicts) for f in pair}
-        return Resolution(departure=dict(values), at_conflict=at, arrival_delay=dict(values), manoeuvres=0,
-                          total_delay=float(sum(values.values())))
+        return Resolution(
+            departure=dict(values),
+            at_conflict=at,
+            arrival_delay=dict(values),
+            manoeuvres=0,
+            total_delay=float(sum(values.values())),
+        )
 
-    def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN, problem=None) -> list[str]:
+    def check_resolution(
+        self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *, delta_t: int = DELTA_T_MIN, problem=None
+    ) -> list[str]:
         wrong = off_grid(res.departure, grid)
-        wrong += [f"conflict {k} {instance.conflicts[k]} is real"
-                  for k in remaining_conflicts(instance, res.at_conflict, delta_t=delta_t)]
+        wrong += [
+            f"conflict {k} {instance.conflicts[k]} is real"
+            for k in remaining_conflicts(instance, res.at_conflict, delta_t=delta_t)
+        ]
         return wrong

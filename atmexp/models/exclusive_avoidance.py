@@ -1,4 +1,4 @@
-r"""Exclusive avoidance (the paper's appendix, "Local trajectory modifications"; MODEL.md §8).
+r"""Exclusive avoidance (the paper's appendix, "Local trajectory modifications"; docs/model.md §8).
 
 As printed the model is separable (every a_k independent, zero departure delay optimal). The
 decision here: a manoeuvre is flown exactly where it is needed. Flight i takes a departure delay
@@ -138,39 +138,64 @@ class ExclusiveProblem(AccumulatedProblem):
             part.offset += 2.0 * pen.offset
 
 
-def exclusive_problem(instance: Instance, grid: DelayGrid, delays: ManoeuvreDelays, *,
-                      consistency_weight: float = 1.0, delta_t: int = DELTA_T_MIN) -> ExclusiveProblem:
+def exclusive_problem(
+    instance: Instance,
+    grid: DelayGrid,
+    delays: ManoeuvreDelays,
+    *,
+    consistency_weight: float = 1.0,
+    delta_t: int = DELTA_T_MIN,
+) -> ExclusiveProblem:
     """The exclusive-avoidance problem for given manoeuvre delays d_{i,k} (minutes)."""
     paths, rows, sizes = accumulation(instance, grid, delays, flown_key)
     variables = departure_vars(instance, grid)
     for k, (i, j) in enumerate(instance.conflicts):
         variables.append(IntVar(designation_key(k), 2, role="designation", plain=True))
         for f in (i, j):
-            variables.append(IntVar(flown_key(f, k), 2, (0.0, float(delays[(f, k)])), flight=f, role="aux",
-                                    plain=True))
+            variables.append(IntVar(flown_key(f, k), 2, (0.0, float(delays[(f, k)])), flight=f, role="aux", plain=True))
         variables.append(IntVar(AccumulatedProblem.D_key(k), sizes[k], role="difference"))
     data = {"manoeuvre_delays": delays.to_data(), "speed": delays.source}
-    return ExclusiveProblem(model="exclusive_avoidance", base=instance, grid=grid, variables=tuple(variables),
-                            consistency_weight=float(consistency_weight), delta_t=delta_t, data=data,
-                            paths=paths, rows=tuple(rows), delays=delays)
+    return ExclusiveProblem(
+        model="exclusive_avoidance",
+        base=instance,
+        grid=grid,
+        variables=tuple(variables),
+        consistency_weight=float(consistency_weight),
+        delta_t=delta_t,
+        data=data,
+        paths=paths,
+        rows=tuple(rows),
+        delays=delays,
+    )
 
 
-@MODELS.register("exclusive_avoidance", check=check_geometry, contains_departure_delays=True)
+@MODELS.register("exclusive_avoidance", check=check_geometry)
 class ExclusiveAvoidance:
     Config = ExclusiveConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None,
-              cache=None, **_) -> ExclusiveProblem:
+    def build(
+        self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None, cache=None, **_
+    ) -> ExclusiveProblem:
         delays = manoeuvre_delays(instance, grid, cfg, dataset=dataset, cache=cache)
-        return exclusive_problem(instance, grid, delays, consistency_weight=float(cfg.consistency_weight),
-                                 delta_t=delta_t)
+        return exclusive_problem(
+            instance, grid, delays, consistency_weight=float(cfg.consistency_weight), delta_t=delta_t
+        )
 
     def resolution(self, problem: ExclusiveProblem, values: dict[str, int]) -> Resolution:
         return problem.resolution(values)
 
-    def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN, problem: ExclusiveProblem | None = None, **_) -> list[str]:
+    def check_resolution(
+        self,
+        instance: Instance,
+        grid: DelayGrid,
+        res: Resolution,
+        cfg,
+        *,
+        delta_t: int = DELTA_T_MIN,
+        problem: ExclusiveProblem | None = None,
+        **_,
+    ) -> list[str]:
         """From the instance's conflicts: accumulated delays re-propagated, exactly one flight
         manoeuvring at each real conflict and none at the others."""
         delays = problem.delays.delays if problem is not None else manoeuvre_delays(instance, grid, cfg).delays
-        return check_accumulated(instance, grid, res, delays, delta_t=delta_t, rule="exclusive")
+        return check_accumulated(instance, grid, res, delays, delta_t=delta_t, both_may_move=False, only_if_real=True)

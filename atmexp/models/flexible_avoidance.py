@@ -1,4 +1,4 @@
-r"""Flexible avoidance (the paper's appendix, "Local trajectory modifications"; MODEL.md §8).
+r"""Flexible avoidance (the paper's appendix, "Local trajectory modifications"; docs/model.md §8).
 
 Flight i takes a departure delay d_i ∈ {0, Δ_d, …, d_max} and, at each of its conflicts k, may fly
 the dog-leg manoeuvre of :mod:`.manoeuvre` (bit a_{i,k}, cost d_{i,k} minutes, a multiple of Δ_d).
@@ -22,7 +22,7 @@ difference, :mod:`.manoeuvre`), a_{i,k} plain bits, r_k = Σ_{γ∈B_k} D_{k,γ}
     f_{conflict} &= \sum_k \sum_{γ∈B_k} \big[D_{k,γ}(1 - a_{i,k} - a_{j,k}) + 2 a_{i,k} a_{j,k}\big]
                   = \sum_k \big[r_k (1 - a_{i,k} - a_{j,k}) + 2 n_k a_{i,k} a_{j,k}\big]
 
-(MODEL.md slip 8: B_k is the set of forbidden values of D_k), f_delay from the costs above.
+(docs/model.md slip 8: B_k is the set of forbidden values of D_k), f_delay from the costs above.
 The square is taken in units of Δ_d so that it is an integer ≥ 1 when broken. A conflict with
 n_k = 0 (no value of R_k in B_k) cannot be real; it keeps a_{i,k} a_{j,k} alone, so that both
 manoeuvring is still forbidden. With ``both_may_move`` an auxiliary bit a_k = a_{i,k} ∨ a_{j,k}
@@ -136,41 +136,76 @@ class FlexibleProblem(AccumulatedProblem):
                 forms.conflict.add_quadratic(ai, aj, 2.0 * n if n else 1.0)
 
 
-def flexible_problem(instance: Instance, grid: DelayGrid, delays: ManoeuvreDelays, *, both_may_move: bool = False,
-                     consistency_weight: float = 1.0, delta_t: int = DELTA_T_MIN) -> FlexibleProblem:
+def flexible_problem(
+    instance: Instance,
+    grid: DelayGrid,
+    delays: ManoeuvreDelays,
+    *,
+    both_may_move: bool = False,
+    consistency_weight: float = 1.0,
+    delta_t: int = DELTA_T_MIN,
+) -> FlexibleProblem:
     """The flexible-avoidance problem for given manoeuvre delays d_{i,k} (minutes)."""
     paths, rows, sizes = accumulation(instance, grid, delays, a_key)
     variables = departure_vars(instance, grid)
     for k, (i, j) in enumerate(instance.conflicts):
         for f in (i, j):
-            variables.append(IntVar(a_key(f, k), 2, (0.0, float(delays[(f, k)])), flight=f, role="manoeuvre",
-                                    plain=True))
+            variables.append(
+                IntVar(a_key(f, k), 2, (0.0, float(delays[(f, k)])), flight=f, role="manoeuvre", plain=True)
+            )
         if both_may_move:
             variables.append(IntVar(or_key(k), 2, role="aux", plain=True))
         variables.append(IntVar(AccumulatedProblem.D_key(k), sizes[k], role="difference"))
     data = {"manoeuvre_delays": delays.to_data(), "speed": delays.source, "both_may_move": bool(both_may_move)}
-    return FlexibleProblem(model="flexible_avoidance", base=instance, grid=grid, variables=tuple(variables),
-                           consistency_weight=float(consistency_weight), delta_t=delta_t, data=data,
-                           paths=paths, rows=tuple(rows), delays=delays, both_may_move=bool(both_may_move))
+    return FlexibleProblem(
+        model="flexible_avoidance",
+        base=instance,
+        grid=grid,
+        variables=tuple(variables),
+        consistency_weight=float(consistency_weight),
+        delta_t=delta_t,
+        data=data,
+        paths=paths,
+        rows=tuple(rows),
+        delays=delays,
+        both_may_move=bool(both_may_move),
+    )
 
 
-@MODELS.register("flexible_avoidance", check=check_geometry, contains_departure_delays=True)
+@MODELS.register("flexible_avoidance", check=check_geometry)
 class FlexibleAvoidance:
     Config = FlexibleConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None,
-              cache=None, **_) -> FlexibleProblem:
+    def build(
+        self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None, cache=None, **_
+    ) -> FlexibleProblem:
         delays = manoeuvre_delays(instance, grid, cfg, dataset=dataset, cache=cache)
-        return flexible_problem(instance, grid, delays, both_may_move=bool(cfg.both_may_move),
-                                consistency_weight=float(cfg.consistency_weight), delta_t=delta_t)
+        return flexible_problem(
+            instance,
+            grid,
+            delays,
+            both_may_move=bool(cfg.both_may_move),
+            consistency_weight=float(cfg.consistency_weight),
+            delta_t=delta_t,
+        )
 
     def resolution(self, problem: FlexibleProblem, values: dict[str, int]) -> Resolution:
         return problem.resolution(values)
 
-    def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN, problem: FlexibleProblem | None = None, **_) -> list[str]:
+    def check_resolution(
+        self,
+        instance: Instance,
+        grid: DelayGrid,
+        res: Resolution,
+        cfg,
+        *,
+        delta_t: int = DELTA_T_MIN,
+        problem: FlexibleProblem | None = None,
+        **_,
+    ) -> list[str]:
         """From the instance's conflicts: accumulated delays re-propagated, each real conflict with
         one manoeuvring flight (at least one with ``both_may_move``), never both otherwise."""
         delays = problem.delays.delays if problem is not None else manoeuvre_delays(instance, grid, cfg).delays
-        rule = "flexible_both" if cfg.both_may_move else "flexible"
-        return check_accumulated(instance, grid, res, delays, delta_t=delta_t, rule=rule)
+        return check_accumulated(
+            instance, grid, res, delays, delta_t=delta_t, both_may_move=bool(cfg.both_may_move), only_if_real=False
+        )

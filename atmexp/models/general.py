@@ -1,5 +1,5 @@
 r"""Models that are not difference-band problems: integer variables, their own penalty terms, their
-own exact model (MODEL.md §8, the appendix's manoeuvre and global models).
+own exact model (docs/model.md §8, the appendix's manoeuvre and global models).
 
 A :class:`GeneralProblem` has integer variables X_u ∈ {0, …, size_u − 1} (:class:`IntVar`), each
 with a cost c_u(l) in minutes for each value l, and three things a subclass writes:
@@ -34,10 +34,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 from functools import cached_property
-from typing import Iterable, Iterator
 
 import dimod
 import numpy as np
@@ -52,8 +52,6 @@ from atmexp.standards import DELTA_T_MIN
 
 #: Costs are whole multiples of this many minutes (the exact model's integer weights).
 COST_UNIT = Fraction(1, 1000)
-#: Encodings whose indicators are 0/1 on every state the certificate covers (module docstring).
-CERTIFIED_ENCODINGS = ("one_hot", "binary")
 
 Nogood = tuple[tuple[str, int], ...]
 
@@ -92,6 +90,21 @@ def _linear(cost: tuple[float, ...]) -> bool:
     return len(cost) >= 2 and all(c == cost[1] * l for l, c in enumerate(cost))
 
 
+def _any_costs(problem: GeneralProblem) -> bool:
+    return True
+
+
+def _linear_costs(problem: GeneralProblem) -> bool:
+    """Every cost of a variable written in the encoding's bits is linear in the index: a value
+    indicator in f_delay would bring product variables the AND-gate strengths do not cover."""
+    return not any(v.cost and not v.plain and not _linear(v.cost) for v in problem.variables)
+
+
+#: Encodings whose indicators are 0/1 on every state the certificate covers (module docstring),
+#: with what each needs of the problem besides.
+CERTIFIED_ENCODINGS = {"one_hot": _any_costs, "binary": _linear_costs}
+
+
 def _prune(part: Part) -> None:
     for key in [k for k, c in part.linear.items() if c == 0]:
         del part.linear[key]
@@ -106,7 +119,7 @@ def plain_label(key: str) -> str:
 class Forms:
     """Indicator forms of one encoding, and the parts a model's penalties are added to."""
 
-    def __init__(self, problem: "GeneralProblem", encoding: Encoding):
+    def __init__(self, problem: GeneralProblem, encoding: Encoding):
         self.encoding = encoding
         self.var = {v.key: v for v in problem.variables}
         self.conflict = Part()
@@ -209,30 +222,43 @@ class GeneralProblem:
 
     @property
     def fingerprint(self) -> str:
-        return fingerprint({"model": self.model, "base": self.base.fingerprint,
-                            "grid": [self.grid.delay_step, self.grid.max_delay], "delta_t": self.delta_t,
-                            "consistency_weight": self.consistency_weight,
-                            "variables": [[v.key, v.size, list(v.cost), v.plain] for v in self.variables],
-                            # the path order the model's relations follow (not in the base fingerprint)
-                            "order": [self.base.conflicts_of(f) for f in self.base.flights],
-                            "data": self.data})
+        return fingerprint(
+            {
+                "model": self.model,
+                "base": self.base.fingerprint,
+                "grid": [self.grid.delay_step, self.grid.max_delay],
+                "delta_t": self.delta_t,
+                "consistency_weight": self.consistency_weight,
+                "variables": [[v.key, v.size, list(v.cost), v.plain] for v in self.variables],
+                # the path order the model's relations follow (not in the base fingerprint)
+                "order": [self.base.conflicts_of(f) for f in self.base.flights],
+                "data": self.data,
+            }
+        )
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "base": self.base.to_dict(), "data": self.data,
-                "variables": [[v.key, v.size, list(v.cost), v.flight, v.role, v.plain] for v in self.variables]}
+        return {
+            "model": self.model,
+            "base": self.base.to_dict(),
+            "data": self.data,
+            "variables": [[v.key, v.size, list(v.cost), v.flight, v.role, v.plain] for v in self.variables],
+        }
 
     def certifies(self, encoding: Encoding, weights: PenaltyWeights, optimum_energy: float) -> bool:
-        """λ_e, λ_c > E* in one-hot and binary (module docstring). Not in binary where a cost is not
-        linear in the index: its value indicators then put product variables into f_delay, which
-        the AND-gate strengths do not cover."""
-        if encoding.name == "binary" and any(v.cost and not v.plain and not _linear(v.cost) for v in self.variables):
-            return False
-        return (encoding.name in CERTIFIED_ENCODINGS and self.consistency_weight >= 1
-                and weights.encoding > optimum_energy and weights.conflict > optimum_energy)
+        """λ_e, λ_c > E* in an encoding of :data:`CERTIFIED_ENCODINGS` whose needs the problem meets
+        (module docstring)."""
+        covers = CERTIFIED_ENCODINGS.get(encoding.name)
+        return (
+            covers is not None
+            and covers(self)
+            and self.consistency_weight >= 1
+            and weights.encoding > optimum_energy
+            and weights.conflict > optimum_energy
+        )
 
     # ---------------------------------------------------------------- the QUBO
 
-    def build_qubo(self, *, weights: PenaltyWeights, encoding: Encoding, delta_t: int = DELTA_T_MIN) -> "GeneralQubo":
+    def build_qubo(self, *, weights: PenaltyWeights, encoding: Encoding, delta_t: int = DELTA_T_MIN) -> GeneralQubo:
         unit = weights.delay_unit(self.grid)
         forms = Forms(self, encoding)
         delay, enc_part = Part(), Part()
@@ -270,19 +296,35 @@ class GeneralProblem:
         products = tuple(encoding.products(used, 0))
         terms = Terms(delay, enc_part, conflict, tuple(bits) + tuple(aux) + tuple(p for p, _, _ in products), products)
         terms = encoding.reinforce(terms, self, 0)
-        linear = {x: weights.delay * delay.linear.get(x, 0.0) + weights.encoding * enc_part.linear.get(x, 0.0)
-                  + weights.conflict * conflict.linear.get(x, 0.0) for x in terms.variables}
+        linear = {
+            x: weights.delay * delay.linear.get(x, 0.0)
+            + weights.encoding * enc_part.linear.get(x, 0.0)
+            + weights.conflict * conflict.linear.get(x, 0.0)
+            for x in terms.variables
+        }
         quadratic: dict[tuple[str, str], float] = {}
         for part, wt in ((terms.encoding, weights.encoding), (terms.conflict, weights.conflict)):
             for (a, b), c in part.quadratic.items():
                 key = (b, a) if (b, a) in quadratic else (a, b)
                 quadratic[key] = quadratic.get(key, 0.0) + wt * c
-        offset = weights.delay * delay.offset + weights.encoding * terms.encoding.offset + weights.conflict * terms.conflict.offset
+        offset = (
+            weights.delay * delay.offset
+            + weights.encoding * terms.encoding.offset
+            + weights.conflict * terms.conflict.offset
+        )
         bqm = dimod.BinaryQuadraticModel(linear, quadratic, offset, dimod.BINARY)
-        return GeneralQubo(bqm=bqm, instance=self, grid=self.grid, weights=weights, encoding=encoding, terms=terms,
-                           delta_t=delta_t, aux=tuple(forms.aux))
+        return GeneralQubo(
+            bqm=bqm,
+            instance=self,
+            grid=self.grid,
+            weights=weights,
+            encoding=encoding,
+            terms=terms,
+            delta_t=delta_t,
+            aux=tuple(forms.aux),
+        )
 
-    def violation_patterns(self, qubo: "GeneralQubo") -> Iterator[tuple[tuple[str, bool], ...]]:
+    def violation_patterns(self, qubo: GeneralQubo) -> Iterator[tuple[tuple[str, bool], ...]]:
         """Conjunctions of literals whose disjunction holds exactly on the infeasible states (for
         validity maps): a variable's bits invalid, an auxiliary wrong, or a nogood."""
         enc = qubo.encoding
@@ -342,11 +384,12 @@ def value_wcnf(variables) -> tuple[IDPool, WCNF, dict[tuple[str, int], int]]:
 
 def solve_value_wcnf(problem: GeneralProblem, wcnf: WCNF, lit, *, t0: float, timeout_s: float | None):
     """RC2 on ``wcnf`` (built on :func:`value_wcnf`), interruptible with the bound proven so far."""
-    from atmexp.exact.delay_maxsat import DelaySolution, _run_rc2, _TimedRC2
+    from atmexp.exact.delay_maxsat import DelaySolution
+    from atmexp.exact.rc2 import TimedRC2, run
 
     deadline = t0 + timeout_s if timeout_s else None
-    with _TimedRC2(wcnf, solver="g4", exhaust=True, minz=True) as rc2:
-        model = _run_rc2(rc2, deadline)
+    with TimedRC2(wcnf, solver="g4", exhaust=True, minz=True) as rc2:
+        model = run(rc2, deadline)
         res, cost = rc2.result, rc2.cost
     elapsed = time.perf_counter() - t0
     n = len(wcnf.hard) + len(wcnf.soft)
@@ -354,8 +397,9 @@ def solve_value_wcnf(problem: GeneralProblem, wcnf: WCNF, lit, *, t0: float, tim
         true = {x for x in model if x > 0}
         values = {v.key: next(l for l in range(v.size) if lit[(v.key, l)] in true) for v in problem.variables}
         total = problem.cost(values)
-        return DelaySolution("optimal", total, values, total, elapsed, "direct", n, upper_bound=total,
-                             best_delays=values)
+        return DelaySolution(
+            "optimal", total, values, total, elapsed, "direct", n, upper_bound=total, best_delays=values
+        )
     if res is False:
         return DelaySolution("infeasible", None, None, math.inf, elapsed, "direct", n)
     return DelaySolution("timeout", None, None, float(cost * COST_UNIT), elapsed, "direct", n)
@@ -374,8 +418,9 @@ class GeneralQubo(Qubo):
 
     @cached_property
     def flight_bits(self) -> tuple[tuple[str, ...], ...]:
-        return tuple((plain_label(v.key),) if v.plain else self.encoding.bits(v.key, v.nd)
-                     for v in self.instance.variables)
+        return tuple(
+            (plain_label(v.key),) if v.plain else self.encoding.bits(v.key, v.nd) for v in self.instance.variables
+        )
 
     def assignment(self, values: dict[str, int]) -> dict[str, int]:
         """The sample writing ``values`` (index per key), auxiliaries equal to their products."""
@@ -397,7 +442,7 @@ class GeneralQubo(Qubo):
         ok = np.ones(reads, dtype=bool)
         start = 0
         for c, (v, bits) in enumerate(zip(self.instance.variables, self.flight_bits)):
-            block = samples[:, start:start + len(bits)]
+            block = samples[:, start : start + len(bits)]
             start += len(bits)
             if v.plain:
                 valid, a = np.ones(reads, dtype=bool), block[:, 0].astype(np.int64)
@@ -437,7 +482,11 @@ class GeneralQubo(Qubo):
 
     @property
     def fingerprint(self) -> str:
-        return fingerprint({"problem": self.instance.fingerprint,
-                            "weights": [self.weights.encoding, self.weights.conflict, self.weights.delay,
-                                        self.weights.delay_scale],
-                            "delta_t": self.delta_t, "encoding": self.encoding.name})
+        return fingerprint(
+            {
+                "problem": self.instance.fingerprint,
+                "weights": [self.weights.encoding, self.weights.conflict, self.weights.delay, self.weights.delay_scale],
+                "delta_t": self.delta_t,
+                "encoding": self.encoding.name,
+            }
+        )

@@ -5,7 +5,7 @@ Flight i takes a delay d_i = Δ_d α, α ∈ {0, …, N_d}, and a shape θ_i = �
 (:mod:`atmexp.models.lateral`, after Rodionova et al. 2016; θ = 0 is the wind-optimal path). For
 every pair i < j of the instance's flights, B_{ij} is the set of (α, φ, β, ψ) for which the shaped,
 delayed trajectories conflict, found by running the same conflict detection and clustering on the
-shaped trajectories (:func:`~atmexp.models.lateral.global_conflict_table`); pairs that had no
+shaped trajectories (:func:`~atmexp.models.lateral_conflicts.global_conflict_table`); pairs that had no
 conflict can gain one. The problem:
 
 .. math::  \min \sum_i \big(Δ_d α_i + τ_i(θ_i)\big) \quad\text{s.t.}\quad (α_i, φ_i, α_j, φ_j) \notin B_{ij}
@@ -43,13 +43,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from atmexp.errors import UserError
+from atmexp.errors import UserError, check_choice
 from atmexp.fingerprint import fingerprint
 from atmexp.instances.instance import Instance
 from atmexp.models import MODELS
 from atmexp.models.departure_delay import off_grid
 from atmexp.models.general import GeneralProblem, IntVar, round_cost
-from atmexp.models.lateral import SPEEDS, check_conflict_free, global_conflict_table
+from atmexp.models.lateral import SPEEDS
+from atmexp.models.lateral_conflicts import check_conflict_free, global_conflict_table
 from atmexp.models.problem import Resolution
 from atmexp.qubo.grid import DelayGrid
 from atmexp.standards import DELTA_T_MIN
@@ -71,18 +72,15 @@ def check(cfg, root) -> None:
     thetas = list(cfg.thetas_nm)
     if not thetas or len(set(thetas)) != len(thetas):
         raise UserError(f"model.thetas_nm={thetas} must be a non-empty list of distinct amplitudes (NM)")
-    if cfg.speed not in SPEEDS:
-        raise UserError(f"model.speed={cfg.speed!r} is not allowed; allowed values: {', '.join(SPEEDS)}")
+    check_choice("model.speed", cfg.speed, SPEEDS)
     if not cfg.consistency_weight >= 1:
         raise UserError(f"model.consistency_weight={cfg.consistency_weight} must be >= 1")
     kind = root.instance.kind
     if kind != "component":
-        raise UserError(f"model=global_lateral shapes the flights' trajectories, which instance={kind} does not have; "
-                        f"allowed values of instance: component")
-
-
-def _pair_keys(i: int, j: int) -> tuple[str, str]:
-    return f"d{i}", f"d{j}"
+        raise UserError(
+            f"model=global_lateral shapes the flights' trajectories, which instance={kind} does not have; "
+            f"allowed values of instance: component"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,17 +116,23 @@ class GlobalProblem(GeneralProblem):
         step, thetas = self.grid.delay_step, self.table.thetas
         dep = {f: step * values[f"d{f}"] for f in self.base.flights}
         shapes = {f: thetas[values[f"t{f}"]] for f in self.base.flights}
-        return Resolution(departure=dep, at_conflict={}, arrival_delay=dict(dep),
-                          manoeuvres=sum(1 for th in shapes.values() if th != 0.0),
-                          total_delay=self.cost(values), shapes=shapes)
+        return Resolution(
+            departure=dep,
+            at_conflict={},
+            arrival_delay=dict(dep),
+            manoeuvres=sum(1 for th in shapes.values() if th != 0.0),
+            total_delay=self.cost(values),
+            shapes=shapes,
+        )
 
 
-@MODELS.register("global_lateral", check=check, contains_departure_delays=True, needs_trajectories=True)
+@MODELS.register("global_lateral", check=check)
 class GlobalLateral:
     Config = GlobalLateralConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN,
-              dataset=None, cache=None) -> GlobalProblem:
+    def build(
+        self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None, cache=None
+    ) -> GlobalProblem:
         from atmexp.data.datasets import file_sha256, load_dataset
 
         if dataset is None:
@@ -142,35 +146,71 @@ class GlobalLateral:
         rule = getattr(dataset, "cluster_rule", "study")  # the rule the instance's conflicts were clustered by
 
         def compute():
-            return global_conflict_table(traj, instance.flights, thetas, grid, max_delay=grid.max_delay,
-                                         delta_t=delta_t, speed=cfg.speed, rule=rule)
+            return global_conflict_table(
+                traj,
+                instance.flights,
+                thetas,
+                grid,
+                max_delay=grid.max_delay,
+                delta_t=delta_t,
+                speed=cfg.speed,
+                rule=rule,
+            )
 
-        key = {"dataset": file_sha256(dataset.path), "flights": list(instance.flights), "thetas": list(thetas),
-               "grid": [grid.delay_step, grid.max_delay], "delta_t": delta_t, "speed": cfg.speed, "rule": rule}
+        key = {
+            "dataset": file_sha256(dataset.path),
+            "flights": list(instance.flights),
+            "thetas": list(thetas),
+            "grid": [grid.delay_step, grid.max_delay],
+            "delta_t": delta_t,
+            "speed": cfg.speed,
+            "rule": rule,
+        }
         table = cache.get_or_compute("global_conflict_table", key, compute)[0] if cache is not None else compute()
         nd, step = grid.num_steps, grid.delay_step
         variables = []
         for f in instance.flights:
-            variables.append(IntVar(f"d{f}", nd + 1, tuple(float(step * a) for a in range(nd + 1)), flight=f,
-                                    role="departure"))
+            variables.append(
+                IntVar(f"d{f}", nd + 1, tuple(float(step * a) for a in range(nd + 1)), flight=f, role="departure")
+            )
             tau = tuple(round_cost(max(0.0, table.tau_even[(f, phi)])) for phi in range(len(thetas)))
             variables.append(IntVar(f"t{f}", len(thetas), tau, flight=f, role="shape"))
         nogoods = sorted((i, j, phi, psi, list(map(list, ab))) for (i, j, phi, psi), ab in table.forbidden.items())
         data = {"thetas": list(thetas), "speed": cfg.speed, "rule": rule, "forbidden": fingerprint(nogoods)}
-        return GlobalProblem(model="global_lateral", base=instance, grid=grid, variables=tuple(variables),
-                             consistency_weight=float(cfg.consistency_weight), delta_t=delta_t, data=data,
-                             table=table, traj=traj)
+        return GlobalProblem(
+            model="global_lateral",
+            base=instance,
+            grid=grid,
+            variables=tuple(variables),
+            consistency_weight=float(cfg.consistency_weight),
+            delta_t=delta_t,
+            data=data,
+            table=table,
+            traj=traj,
+        )
 
     def resolution(self, problem: GlobalProblem, values: dict[str, int]) -> Resolution:
         return problem.resolution(values)
 
-    def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN, problem: GlobalProblem | None = None) -> list[str]:
+    def check_resolution(
+        self,
+        instance: Instance,
+        grid: DelayGrid,
+        res: Resolution,
+        cfg,
+        *,
+        delta_t: int = DELTA_T_MIN,
+        problem: GlobalProblem | None = None,
+    ) -> list[str]:
         """Conflict detection re-run on the shaped, delayed trajectories of the instance's flights."""
         wrong = off_grid(res.departure, grid)
-        wrong += [f"flight {f}: shape {th} NM is not in model.thetas_nm" for f, th in res.shapes.items()
-                  if th not in [float(x) for x in cfg.thetas_nm]]
-        left = check_conflict_free(problem.traj, res.departure, res.shapes, instance.flights, delta_t=delta_t,
-                                   speed=cfg.speed)
+        wrong += [
+            f"flight {f}: shape {th} NM is not in model.thetas_nm"
+            for f, th in res.shapes.items()
+            if th not in [float(x) for x in cfg.thetas_nm]
+        ]
+        left = check_conflict_free(
+            problem.traj, res.departure, res.shapes, instance.flights, delta_t=delta_t, speed=cfg.speed
+        )
         wrong += [f"flights {c.i} and {c.j} conflict at minutes {c.s_min}/{c.t_min}" for c in left]
         return wrong

@@ -15,7 +15,7 @@ the grid. Only accumulated delays resolve conflicts:
     D_{i,k} - D_{i,κ_{i,k}} \in [0, δ_{max}] \;\;(k ∈ K_i), \qquad
     D_{i,k} - D_{j,k} \notin B_k \;\;(k = (i, j)).
 
-The cost is the delay at each flight's last conflict (MODEL.md slip 7: the printed f_delay lacks
+The cost is the delay at each flight's last conflict (docs/model.md slip 7: the printed f_delay lacks
 its "=" and reads Σ_i Σ_γ γ D_{i, max K_i, γ}). Every D stays within d_max, the largest delay the
 conflicts were detected for, so no conflict outside the instance can appear.
 
@@ -47,7 +47,6 @@ kept as the appendix has it; it costs nothing and only bounds D_{i,k_1} − d_i 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 from atmexp.errors import UserError
 from atmexp.instances.instance import Instance
@@ -64,7 +63,7 @@ class InterstitialConfig:
     flight, minutes (null: d_max); ``consistency_weight``: λ_consistency / λ_conflict (≥ 1)."""
 
     name: str = "interstitial_delay"
-    max_interstitial: Optional[int] = None
+    max_interstitial: int | None = None
     consistency_weight: float = 1.0
 
 
@@ -80,12 +79,13 @@ def _max_interstitial(cfg, grid: DelayGrid) -> int:
     return grid.max_delay if m is None else int(m)
 
 
-@MODELS.register("interstitial_delay", check=check, contains_departure_delays=True)
+@MODELS.register("interstitial_delay", check=check)
 class InterstitialDelay:
     Config = InterstitialConfig
 
-    def build(self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN,
-              dataset=None, cache=None) -> ModelInstance:
+    def build(
+        self, instance: Instance, grid: DelayGrid, cfg, *, delta_t: int = DELTA_T_MIN, dataset=None, cache=None
+    ) -> ModelInstance:
         d_max, m = grid.max_delay, _max_interstitial(cfg, grid)
         variables, costs = [], []
         index: dict[tuple[int, int | None], int] = {}
@@ -118,10 +118,20 @@ class InterstitialDelay:
             conflict_rows[k] = (index[(i, k)], index[(j, k)], lo, hi)
         # Constraints sorted by variable pair, as the instances' conflicts are (u < v always holds:
         # variables are numbered flight by flight and i < j).
-        rows = sorted([(b, wt, kd) for b, wt, kd in zip(bands, weights, kinds)]
-                      + [(r, 1.0, "conflict") for r in conflict_rows.values()], key=lambda t: (t[0][0], t[0][1]))
-        return ModelInstance.of(instance, model="interstitial_delay", variables=variables, costs=costs,
-                                bands=[r[0] for r in rows], weights=[r[1] for r in rows], kinds=[r[2] for r in rows])
+        rows = sorted(
+            [(b, wt, kd) for b, wt, kd in zip(bands, weights, kinds)]
+            + [(r, 1.0, "conflict") for r in conflict_rows.values()],
+            key=lambda t: (t[0][0], t[0][1]),
+        )
+        return ModelInstance.of(
+            instance,
+            model="interstitial_delay",
+            variables=variables,
+            costs=costs,
+            bands=[r[0] for r in rows],
+            weights=[r[1] for r in rows],
+            kinds=[r[2] for r in rows],
+        )
 
     def resolution(self, problem: ModelInstance, values: dict[int, int]) -> Resolution:
         """``departure`` is the delay a flight has on reaching its first conflict (d_i plus the
@@ -140,11 +150,17 @@ class InterstitialDelay:
             arrival[f] = values[u]
         for f in arrival:
             departure.setdefault(f, arrival[f])
-        return Resolution(departure=departure, at_conflict=at, arrival_delay=arrival, manoeuvres=used,
-                          total_delay=float(sum(arrival.values())))
+        return Resolution(
+            departure=departure,
+            at_conflict=at,
+            arrival_delay=arrival,
+            manoeuvres=used,
+            total_delay=float(sum(arrival.values())),
+        )
 
-    def check_resolution(self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *,
-                         delta_t: int = DELTA_T_MIN, problem=None) -> list[str]:
+    def check_resolution(
+        self, instance: Instance, grid: DelayGrid, res: Resolution, cfg, *, delta_t: int = DELTA_T_MIN, problem=None
+    ) -> list[str]:
         m = _max_interstitial(cfg, grid)
         wrong = off_grid(res.departure, grid) + off_grid(res.at_conflict, grid)
         for f in instance.flights:
@@ -154,6 +170,8 @@ class InterstitialDelay:
                 if not 0 <= delta <= m:
                     wrong.append(f"flight {f}: interstitial delay {delta} min before conflict {k} is outside [0, {m}]")
                 prev = res.at_conflict[(f, k)]
-        wrong += [f"conflict {k} {instance.conflicts[k]} is real"
-                  for k in remaining_conflicts(instance, res.at_conflict, delta_t=delta_t)]
+        wrong += [
+            f"conflict {k} {instance.conflicts[k]} is real"
+            for k in remaining_conflicts(instance, res.at_conflict, delta_t=delta_t)
+        ]
         return wrong

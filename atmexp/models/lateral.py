@@ -1,6 +1,6 @@
-r"""Geometry of the ``global_lateral`` model: a departure delay plus a lateral sinusoidal path
-shape θ_i per flight from a finite set (MODEL.md §8, after Rodionova et al. 2016, whose formula is
-not in our sources; this shape is ours).
+r"""Lateral path shapes of the ``global_lateral`` model: a sinusoidal offset θ_i of each flight's
+path, from a finite set (docs/model.md §8, after Rodionova et al. 2016, whose formula is not in our
+sources; this shape is ours), and the extra flight time it costs.
 
 **Shape.** Flight i's cruise polyline P_i(u), with u ∈ [0, L_i] its along-track arc length
 (L_i the great-circle length of the polyline), is displaced perpendicular to its local track,
@@ -39,12 +39,7 @@ resampled trajectory flies). A wind-optimal path is stationary for flight time u
 wind, so the odd part of τ is an artefact of holding the ground speed; :func:`even_extra_minutes`
 gives the even part (τ(θ) + τ(−θ))/2, ≥ 0 up to the small sphere term, as a cost candidate.
 
-**Conflicts.** :func:`pair_conflicts` and :func:`global_conflict_table` run the same
-:func:`~atmexp.conflicts.detect.detect_raw_conflicts` and
-:func:`~atmexp.conflicts.cluster.cluster_conflicts` on the shaped trajectories; a conflict k of
-the pair (i at θ_φ, j at θ_ψ) forbids the delay indices (α, β) with
-Δ_d(α − β) ∈ B_k = [−Δ_t − Δ_max + 1, Δ_t − Δ_min − 1]. :func:`check_conflict_free` re-checks a
-solution independently, at the level of trajectory points.
+The conflicts of shaped flights are in :mod:`atmexp.models.lateral_conflicts`.
 
 >>> import numpy as np
 >>> from atmexp.data.trajectories import Trajectories
@@ -57,30 +52,38 @@ solution independently, at the level of trajectory points.
 
 from __future__ import annotations
 
-import logging
 import math
-import time
 from dataclasses import dataclass
-from typing import Iterable, Literal
+from typing import Literal
 
 import numpy as np
 
-from atmexp.conflicts.cluster import cluster_conflicts
-from atmexp.conflicts.detect import detect_raw_conflicts
+from atmexp.data.geodesy import to_unit
 from atmexp.data.trajectories import Trajectories
-from atmexp.qubo.grid import DelayGrid
-from atmexp.standards import DELTA_T_MIN, EARTH_RADIUS_KM, NM_KM
-
-log = logging.getLogger(__name__)
+from atmexp.errors import check_choice
+from atmexp.standards import EARTH_RADIUS_KM, NM_KM
 
 Speed = Literal["profile", "constant"]
-SPEEDS = ("profile", "constant")
+
+
+def _profile_speeds(piece0: np.ndarray, substeps: int, length: float) -> np.ndarray:
+    """Each dense piece at its minute segment's own ground speed ℓ_k (km/min)."""
+    return np.repeat(np.add.reduceat(piece0, np.arange(0, len(piece0), substeps)), substeps)
+
+
+def _constant_speeds(piece0: np.ndarray, substeps: int, length: float) -> np.ndarray:
+    """Every piece at v_i = L_i / N_i (km/min)."""
+    return np.full(len(piece0), length / (len(piece0) // substeps))
+
+
+#: ``speed``: the ground speed of each dense piece, from the original pieces' lengths, the
+#: substeps per minute and the path length L_i.
+SEGMENT_SPEEDS = {"profile": _profile_speeds, "constant": _constant_speeds}
+SPEEDS = tuple(SEGMENT_SPEEDS)
 
 # Sub-points per minute segment of the dense polyline that carries the shape: the displaced path
 # is smooth at this scale (segments ≈ 15 km, shape wavelength ≈ 2 L), so τ converges long before.
 DEFAULT_SUBSTEPS = 8
-
-_PROGRESS_S = 30.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,11 +113,6 @@ def _flight_rows(traj: Trajectories, flight: int) -> slice:
     if a == b:
         raise ValueError(f"flight {flight} has no trajectory points")
     return slice(int(a), int(b))
-
-
-def _unit(lat_deg: np.ndarray, lon_deg: np.ndarray) -> np.ndarray:
-    phi, lam = np.radians(lat_deg), np.radians(lon_deg)
-    return np.column_stack((np.cos(phi) * np.cos(lam), np.cos(phi) * np.sin(lam), np.sin(phi)))
 
 
 def _normalize(v: np.ndarray) -> np.ndarray:
@@ -150,11 +148,8 @@ def _right_vectors(p: np.ndarray) -> np.ndarray:
     return _normalize(r)
 
 
-def _shape(
-    traj: Trajectories, flight: int, theta_nm: float, *, speed: Speed, substeps: int
-) -> ShapedFlight:
-    if speed not in SPEEDS:
-        raise ValueError(f"unknown speed model {speed!r}; expected one of {SPEEDS}")
+def _shape(traj: Trajectories, flight: int, theta_nm: float, *, speed: Speed, substeps: int) -> ShapedFlight:
+    check_choice("speed", speed, SPEEDS, error=ValueError)
     if substeps < 1:
         raise ValueError(f"substeps must be >= 1, got {substeps}")
     rows = _flight_rows(traj, flight)
@@ -173,7 +168,7 @@ def _shape(
     n_seg = len(minute) - 1
     s = int(substeps)
 
-    p = _unit(lat, lon)
+    p = to_unit(lat, lon)
     r = _right_vectors(p)
     frac = np.tile(np.arange(s) / s, n_seg)
     k = np.repeat(np.arange(n_seg), s)
@@ -193,10 +188,7 @@ def _shape(
     moved[0], moved[-1] = dense[0], dense[-1]
     piece = _arc(moved[:-1], moved[1:]) * EARTH_RADIUS_KM
 
-    if speed == "constant":
-        seg_speed = np.full(len(piece), length / n_seg)
-    else:
-        seg_speed = np.add.reduceat(piece0, np.arange(0, len(piece0), s))[k]
+    seg_speed = SEGMENT_SPEEDS[speed](piece0, s, length)
     # A stationary minute keeps its minute (no distance, no speed to divide by).
     dt = np.where(seg_speed > 0, piece / np.where(seg_speed > 0, seg_speed, 1.0), 1.0 / s)
     extra = float(np.sum(np.where(seg_speed > 0, (piece - piece0) / np.where(seg_speed > 0, seg_speed, 1.0), 0.0)))
@@ -259,8 +251,9 @@ def even_extra_minutes(
     return 0.5 * (extra_minutes(traj, flight, theta_nm, **kw) + extra_minutes(traj, flight, -theta_nm, **kw))
 
 
-def _table(traj: Trajectories, parts: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
-           names: tuple[str, ...]) -> Trajectories:
+def trajectories_of(
+    traj: Trajectories, parts: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]], names: tuple[str, ...]
+) -> Trajectories:
     """A Trajectories from (flight, minute, lat, lon, alt) parts given in increasing flight order."""
     if not parts:
         z = np.zeros(0)
@@ -296,213 +289,13 @@ def shaped_trajectories(
             parts.append((f, sf.minute, sf.latitude, sf.longitude, sf.altitude))
         else:
             rows = _flight_rows(traj, f)
-            parts.append((f, np.asarray(traj.minute)[rows], np.asarray(traj.latitude)[rows],
-                          np.asarray(traj.longitude)[rows], np.asarray(traj.altitude)[rows]))
-    return _table(traj, parts, traj.names)
-
-
-def pair_conflicts(
-    traj: Trajectories,
-    i: int,
-    j: int,
-    theta_i: float,
-    theta_j: float,
-    *,
-    max_delay: int,
-    rule: str = "study",
-    delta_t: int = DELTA_T_MIN,
-    speed: Speed = "profile",
-    substeps: int = DEFAULT_SUBSTEPS,
-) -> list[tuple[int, int]]:
-    """(Δ_min, Δ_max) of each clustered conflict of flights i < j, i flying θ_i and j θ_j (NM),
-    in :func:`cluster_conflicts` order; detected at ``max_delay`` on those two flights only."""
-    if not i < j:
-        raise ValueError(f"need i < j, got i={i}, j={j}")
-    two = shaped_trajectories(traj, {i: theta_i, j: theta_j}, keep_others=False, speed=speed, substeps=substeps)
-    c = cluster_conflicts(detect_raw_conflicts(two, max_delay=max_delay, delta_t=delta_t, workers=1), rule=rule)
-    return list(zip(c.delta_min.tolist(), c.delta_max.tolist()))
-
-
-@dataclass(frozen=True, eq=False)
-class GlobalConflictTable:
-    """B_ij of the global model for ``flights`` × ``thetas`` on ``grid``.
-
-    ``forbidden[(i, j, φ, ψ)]``: the sorted (α, β) delay-index pairs (α of flight i, β of j, in
-    0..N_d) that make some conflict of i at θ_φ and j at θ_ψ real; only non-empty entries.
-    ``conflicts[(i, j, φ, ψ)]``: the (Δ_min, Δ_max) of those conflicts, for every (φ, ψ) with one.
-    ``pairs``: the pairs i < j with at least one forbidden tuple (only their entries are kept).
-    ``tau[(f, φ)]``: τ_f(θ_φ) in minutes (signed, what the shaped trajectory flies);
-    ``tau_even[(f, φ)]``: its even part (:func:`even_extra_minutes`). Conflicts were detected and clustered at ``max_delay``.
-    """
-
-    flights: tuple[int, ...]
-    thetas: tuple[float, ...]
-    grid: DelayGrid
-    max_delay: int
-    delta_t: int
-    rule: str
-    speed: str
-    pairs: tuple[tuple[int, int], ...]
-    forbidden: dict[tuple[int, int, int, int], tuple[tuple[int, int], ...]]
-    conflicts: dict[tuple[int, int, int, int], tuple[tuple[int, int], ...]]
-    tau: dict[tuple[int, int], float]
-    tau_even: dict[tuple[int, int], float]
-
-    @property
-    def num_forbidden(self) -> int:
-        return sum(len(v) for v in self.forbidden.values())
-
-    def is_forbidden(self, i: int, j: int, phi: int, psi: int, alpha: int, beta: int) -> bool:
-        """True when delays (α, β) with shapes (φ, ψ) leave a conflict of the pair real (i < j)."""
-        return (alpha, beta) in set(self.forbidden.get((i, j, phi, psi), ()))
-
-
-def global_conflict_table(
-    traj: Trajectories,
-    flights: Iterable[int],
-    thetas: Iterable[float],
-    grid: DelayGrid,
-    *,
-    max_delay: int,
-    delta_t: int = DELTA_T_MIN,
-    pairs: Iterable[tuple[int, int]] | None = None,
-    rule: str = "study",
-    speed: Speed = "profile",
-    substeps: int = DEFAULT_SUBSTEPS,
-) -> GlobalConflictTable:
-    """The forbidden (α, β) per pair (i < j) of ``flights`` (or of ``pairs``) and shapes (φ, ψ).
-
-    Every (flight, shape) becomes a pseudo-flight of one table and one exact detection runs over
-    all of them: since a raw conflict is a property of two points alone, the rows of two
-    pseudo-flights are exactly those of :func:`pair_conflicts` for that pair and those shapes,
-    and its KD-tree over (altitude, time) cells is the spatial-temporal prefilter, exact by
-    construction. Rows between two shapes of one flight are discarded before clustering
-    (clustering is per pair). Raises ``ValueError`` when ``max_delay`` < ``grid.max_delay``
-    (conflicts the grid's delays can make real would be missed).
-    """
-    flights = tuple(sorted({int(f) for f in flights}))
-    thetas = tuple(float(x) for x in thetas)
-    if max_delay < grid.max_delay:
-        raise ValueError(f"max_delay={max_delay} < grid.max_delay={grid.max_delay}: conflicts would be missed")
-    if not thetas:
-        raise ValueError("thetas is empty")
-    wanted: set[tuple[int, int]] | None = None
-    if pairs is not None:
-        fset = set(flights)
-        wanted = set()
-        for a, b in pairs:
-            a, b = int(a), int(b)
-            if a == b or a not in fset or b not in fset:
-                raise ValueError(f"pair ({a}, {b}) is not two distinct flights of `flights`")
-            wanted.add((min(a, b), max(a, b)))
-        used = tuple(sorted({f for p in wanted for f in p}))
-    else:
-        used = flights
-    ntheta = len(thetas)
-    started = last = time.monotonic()
-
-    tau: dict[tuple[int, int], float] = {}
-    tau_even: dict[tuple[int, int], float] = {}
-    parts = []
-    for rank, f in enumerate(flights):
-        for phi, th in enumerate(thetas):
-            sf = _shape(traj, f, th, speed=speed, substeps=substeps)
-            tau[(f, phi)] = sf.extra_minutes
-            if f in used:
-                parts.append((used.index(f) * ntheta + phi, sf.minute, sf.latitude, sf.longitude, sf.altitude))
-        for phi, th in enumerate(thetas):
-            neg = thetas.index(-th) if -th in thetas else None
-            back = tau[(f, neg)] if neg is not None else extra_minutes(traj, f, -th, speed=speed, substeps=substeps)
-            tau_even[(f, phi)] = 0.5 * (tau[(f, phi)] + back)
-        if time.monotonic() - last > _PROGRESS_S:
-            last = time.monotonic()
-            log.info("global_conflict_table: shaped %d/%d flights (%.0f s)", rank + 1, len(flights), last - started)
-    pseudo = _table(traj, parts, tuple(f"{f}@{th}" for f in used for th in thetas))
-    raw = detect_raw_conflicts(pseudo, max_delay=max_delay, delta_t=delta_t)
-    # Pseudo-flight a = rank·K + φ, so a < b between different flights means flight i < j.
-    fi, fj = raw.i // ntheta, raw.j // ntheta
-    keep = fi != fj
-    if wanted is not None:
-        ua = np.asarray(used, dtype=np.int64)
-        gi, gj = ua[fi], ua[fj]
-        keep &= np.fromiter(((a, b) in wanted for a, b in zip(gi.tolist(), gj.tolist())), bool, len(gi))
-    raw = type(raw)(i=raw.i[keep], j=raw.j[keep], s=raw.s[keep], t=raw.t[keep],
-                    max_delay=raw.max_delay, delta_t=raw.delta_t)
-    c = cluster_conflicts(raw, rule=rule)
-    if time.monotonic() - started > _PROGRESS_S:
-        log.info("global_conflict_table: %d raw rows, %d conflicts (%.0f s)", raw.num_rows, c.num_conflicts,
-                 time.monotonic() - started)
-
-    by_key: dict[tuple[int, int, int, int], list[tuple[int, int]]] = {}
-    for a, b, lo, hi in zip(c.i.tolist(), c.j.tolist(), c.delta_min.tolist(), c.delta_max.tolist()):
-        key = (used[a // ntheta], used[b // ntheta], a % ntheta, b % ntheta)
-        by_key.setdefault(key, []).append((lo, hi))
-    forbidden: dict[tuple[int, int, int, int], tuple[tuple[int, int], ...]] = {}
-    for key, lims in by_key.items():
-        cells: set[tuple[int, int]] = set()
-        for lo, hi in lims:
-            cells.update(grid.forbidden_pairs(-delta_t - hi + 1, delta_t - lo - 1))
-        if cells:
-            forbidden[key] = tuple(sorted(cells))
-    kept = tuple(sorted({(k[0], k[1]) for k in forbidden}))
-    keptset = set(kept)
-    conflicts = {k: tuple(v) for k, v in sorted(by_key.items()) if (k[0], k[1]) in keptset}
-    return GlobalConflictTable(
-        flights=flights, thetas=thetas, grid=grid, max_delay=int(max_delay), delta_t=int(delta_t),
-        rule=rule, speed=speed, pairs=kept, forbidden=dict(sorted(forbidden.items())),
-        conflicts=conflicts, tau=tau, tau_even=tau_even,
-    )
-
-
-@dataclass(frozen=True)
-class RealConflict:
-    """A conflict that remains under the delays and shapes: flights i < j, and the span of
-    minutes on the delayed clock (``s`` of flight i, ``t`` of j) of its point pairs."""
-
-    i: int
-    j: int
-    s_min: int
-    s_max: int
-    t_min: int
-    t_max: int
-    rows: int
-
-
-def check_conflict_free(
-    traj: Trajectories,
-    delays: dict[int, int],
-    shapes: dict[int, float],
-    flights: Iterable[int],
-    *,
-    delta_t: int = DELTA_T_MIN,
-    speed: Speed = "profile",
-    substeps: int = DEFAULT_SUBSTEPS,
-) -> list[RealConflict]:
-    """The real conflicts among ``flights`` flown with ``shapes`` (NM) and ``delays`` (minutes);
-    empty when conflict-free. A flight missing from either dict has 0.
-
-    Independent of the (Δ_min, Δ_max) bookkeeping: every flight's minutes are shifted by its
-    delay and detection runs at max_delay = 0, whose time test |s − t| < 0 + Δ_t is the
-    separation itself (two points are in conflict when they are within Δ_x, 1000 ft and Δ_t).
-    Point pairs are clustered by the study rule only to report them compactly.
-    """
-    flights = sorted({int(f) for f in flights})
-    shaped = shaped_trajectories(traj, {f: float(shapes.get(f, 0.0)) for f in flights},
-                                 keep_others=False, speed=speed, substeps=substeps)
-    shift = np.zeros(traj.num_flights, dtype=np.int64)
-    for f in flights:
-        d = delays.get(f, 0)
-        if int(d) != d:
-            raise ValueError(f"delay of flight {f} must be an integer number of minutes, got {d}")
-        shift[f] = int(d)
-    moved = Trajectories(
-        flight=np.asarray(shaped.flight), minute=np.asarray(shaped.minute) + shift[np.asarray(shaped.flight)],
-        latitude=np.asarray(shaped.latitude), longitude=np.asarray(shaped.longitude),
-        altitude=np.asarray(shaped.altitude), names=shaped.names,
-    )
-    c = cluster_conflicts(detect_raw_conflicts(moved, max_delay=0, delta_t=delta_t))
-    return [
-        RealConflict(*row)
-        for row in zip(c.i.tolist(), c.j.tolist(), c.s_min.tolist(), c.s_max.tolist(),
-                       c.t_min.tolist(), c.t_max.tolist(), c.rows.tolist())
-    ]
+            parts.append(
+                (
+                    f,
+                    np.asarray(traj.minute)[rows],
+                    np.asarray(traj.latitude)[rows],
+                    np.asarray(traj.longitude)[rows],
+                    np.asarray(traj.altitude)[rows],
+                )
+            )
+    return trajectories_of(traj, parts, traj.names)

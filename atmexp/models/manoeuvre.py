@@ -61,7 +61,8 @@ from functools import cached_property
 import numpy as np
 from pysat.card import CardEnc, EncType
 
-from atmexp.errors import UserError
+from atmexp.data.geodesy import great_circle_km
+from atmexp.errors import UserError, check_choice
 from atmexp.instances.instance import Instance
 from atmexp.models.general import (
     GeneralProblem,
@@ -79,12 +80,12 @@ from atmexp.standards import DELTA_X_NM, NM_KM
 
 #: Minutes either side of a conflict's first minute over which a flight's ground speed is averaged.
 SPEED_WINDOW_MIN = 5
-SPEED_SOURCES = ("trajectories", "constant")
 #: Consistency nogoods enumerated at most (the list is only for validity maps of small instances).
 MAX_ENUMERATED_NOGOODS = 2_000_000
 
 
 # ---------------------------------------------------------------------------------- geometry
+
 
 def extra_path_nm(offset_nm: float = DELTA_X_NM, angle_deg: float = 30.0) -> float:
     """Δs = 2w tan(β/2): the dog-leg's path beyond the straight track, NM."""
@@ -134,8 +135,10 @@ class ManoeuvreDelays:
     @classmethod
     def constant(cls, instance: Instance, minutes: int) -> ManoeuvreDelays:
         """Every d_{i,k} = ``minutes`` (tests, and what a constant speed gives)."""
-        return cls({(f, k): int(minutes) for k, pair in enumerate(instance.conflicts) for f in pair},
-                   source=f"constant_{minutes}min")
+        return cls(
+            {(f, k): int(minutes) for k, pair in enumerate(instance.conflicts) for f in pair},
+            source=f"constant_{minutes}min",
+        )
 
 
 def check_geometry(cfg, root=None) -> None:
@@ -146,8 +149,7 @@ def check_geometry(cfg, root=None) -> None:
         raise UserError(f"model.angle_deg={cfg.angle_deg} must be in (0, 180)")
     if not cfg.speed_kt > 0:
         raise UserError(f"model.speed_kt={cfg.speed_kt} must be > 0")
-    if cfg.speed not in SPEED_SOURCES:
-        raise UserError(f"model.speed={cfg.speed!r} is not allowed; allowed values: {', '.join(SPEED_SOURCES)}")
+    check_choice("model.speed", cfg.speed, SPEED_SOURCES)
     if not cfg.consistency_weight >= 1:
         raise UserError(f"model.consistency_weight={cfg.consistency_weight} must be >= 1")
 
@@ -155,8 +157,6 @@ def check_geometry(cfg, root=None) -> None:
 def trajectory_speeds(traj, instance: Instance, window: int = SPEED_WINDOW_MIN) -> dict[tuple[int, int], float]:
     """v_{i,k} in kt from the trajectories (module docstring); flights with fewer than two
     consecutive minutes in the window are left out."""
-    from atmexp.conflicts.detect import great_circle_km
-
     flight = np.asarray(traj.flight)
     out: dict[tuple[int, int], float] = {}
     for k, ((i, j), times) in enumerate(zip(instance.conflicts, instance.conflict_times)):
@@ -171,36 +171,63 @@ def trajectory_speeds(traj, instance: Instance, window: int = SPEED_WINDOW_MIN) 
             ok = step == 1
             if not ok.any():
                 continue
-            km = great_circle_km(np.asarray(traj.latitude[a][ok]), np.asarray(traj.longitude[a][ok]),
-                                 np.asarray(traj.latitude[b][ok]), np.asarray(traj.longitude[b][ok]))
+            km = great_circle_km(
+                np.asarray(traj.latitude[a][ok]),
+                np.asarray(traj.longitude[a][ok]),
+                np.asarray(traj.latitude[b][ok]),
+                np.asarray(traj.longitude[b][ok]),
+            )
             out[(f, k)] = float(np.mean(km)) * 60.0 / NM_KM
     return out
 
 
 def _from_dataset(instance: Instance, dataset) -> bool:
-    return (dataset is not None and instance.conflict_times is not None
-            and str(instance.source).startswith(f"{dataset.path} "))
+    return (
+        dataset is not None
+        and instance.conflict_times is not None
+        and str(instance.source).startswith(f"{dataset.path} ")
+    )
+
+
+def _dataset_speeds(instance: Instance, dataset, cache) -> dict[tuple[int, int], float] | None:
+    """v_{i,k} from the dataset's trajectories (cached); None when the instance is not one of its
+    components."""
+    if not _from_dataset(instance, dataset):
+        return None
+    from atmexp.data.datasets import file_sha256, load_dataset
+
+    def compute():
+        traj, _ = load_dataset(dataset)
+        return sorted((f, k, v) for (f, k), v in trajectory_speeds(traj, instance).items())
+
+    key = {
+        "dataset": file_sha256(dataset.path),
+        "flights": list(instance.flights),
+        "conflicts": [list(c) for c in instance.conflicts],
+        "times": [list(t) for t in instance.conflict_times],
+        "window": SPEED_WINDOW_MIN,
+    }
+    rows = cache.get_or_compute("manoeuvre_speeds", key, compute)[0] if cache is not None else compute()
+    return {(f, k): v for f, k, v in rows}
+
+
+def _no_speeds(instance: Instance, dataset, cache) -> None:
+    return None
+
+
+#: ``model.speed``: where v_{i,k} comes from (None: ``model.speed_kt`` for every one).
+SPEED_SOURCES = {"trajectories": _dataset_speeds, "constant": _no_speeds}
 
 
 def manoeuvre_delays(instance: Instance, grid: DelayGrid, cfg, *, dataset=None, cache=None) -> ManoeuvreDelays:
     """d_{i,k} for every conflict of ``instance`` and both its flights (module docstring)."""
     extra = extra_path_nm(float(cfg.offset_nm), float(cfg.angle_deg))
     v0 = float(cfg.speed_kt)
-    speeds: dict[tuple[int, int], float] = {}
-    source = f"constant_{v0:g}kt"
-    if getattr(cfg, "speed", "trajectories") == "trajectories" and _from_dataset(instance, dataset):
-        from atmexp.data.datasets import file_sha256, load_dataset
-
-        def compute():
-            traj, _ = load_dataset(dataset)
-            return sorted((f, k, v) for (f, k), v in trajectory_speeds(traj, instance).items())
-
-        key = {"dataset": file_sha256(dataset.path), "flights": list(instance.flights),
-               "conflicts": [list(c) for c in instance.conflicts],
-               "times": [list(t) for t in instance.conflict_times], "window": SPEED_WINDOW_MIN}
-        rows = cache.get_or_compute("manoeuvre_speeds", key, compute)[0] if cache is not None else compute()
-        speeds = {(f, k): v for f, k, v in rows}
-        source = "trajectories"
+    speed = getattr(cfg, "speed", "trajectories")
+    check_choice("model.speed", speed, SPEED_SOURCES, error=ValueError)
+    speeds = SPEED_SOURCES[speed](instance, dataset, cache)
+    source = f"constant_{v0:g}kt" if speeds is None else "trajectories"
+    speeds = speeds if speeds is not None else {}
     delays, used = {}, {}
     for k, pair in enumerate(instance.conflicts):
         for f in pair:
@@ -212,6 +239,7 @@ def manoeuvre_delays(instance: Instance, grid: DelayGrid, cfg, *, dataset=None, 
 
 
 # ---------------------------------------------------------------------------------- accumulation
+
 
 @dataclass(frozen=True)
 class Row:
@@ -280,9 +308,11 @@ class AccumulatedProblem(GeneralProblem):
             n = math.prod(self.var[key].size for key, _ in others) * (size - 1)
             total += n
             if total > MAX_ENUMERATED_NOGOODS:
-                raise UserError(f"model={self.model}: a validity map (task=validity_map, penalty=from_map) of this "
-                                f"instance needs over {MAX_ENUMERATED_NOGOODS:,} consistency nogoods; use "
-                                "penalty=certified or penalty=unit, or a smaller instance")
+                raise UserError(
+                    f"model={self.model}: a validity map (task=validity_map, penalty=from_map) of this "
+                    f"instance needs over {MAX_ENUMERATED_NOGOODS:,} consistency nogoods; use "
+                    "penalty=certified or penalty=unit, or a smaller instance"
+                )
             for combo in itertools.product(*(range(self.var[key].size) for key, _ in others)):
                 need = row.const + sum(c * l for (_, c), l in zip(others, combo))
                 head = tuple((key, l) for (key, _), l in zip(others, combo))
@@ -316,8 +346,9 @@ class AccumulatedProblem(GeneralProblem):
     def resolution(self, values: dict[str, int]) -> Resolution:
         at, arrival, flown = self.accumulated(values)
         dep = {f: self.grid.delay_step * values[self.d_key(f)] for f in self.base.flights}
-        return Resolution(departure=dep, at_conflict=at, arrival_delay=arrival, manoeuvres=flown,
-                          total_delay=self.cost(values))
+        return Resolution(
+            departure=dep, at_conflict=at, arrival_delay=arrival, manoeuvres=flown, total_delay=self.cost(values)
+        )
 
     def add_consistency(self, forms) -> None:
         """f_consistency += (D_{i,k} − D_{j,k} − D_k)² per conflict, in units of Δ_d (integers)."""
@@ -409,25 +440,46 @@ def accumulation(instance: Instance, grid: DelayGrid, delays: ManoeuvreDelays, b
         bi, bj = before[(i, k)], before[(j, k)]
         off = nd + sum(m for _, m in bj)
         sizes.append(off + nd + sum(m for _, m in bi) + 1)
-        terms = [(AccumulatedProblem.d_key(i), 1), *((key, m) for key, m in bi),
-                 (AccumulatedProblem.d_key(j), -1), *((key, -m) for key, m in bj), (AccumulatedProblem.D_key(k), -1)]
+        terms = [
+            (AccumulatedProblem.d_key(i), 1),
+            *((key, m) for key, m in bi),
+            (AccumulatedProblem.d_key(j), -1),
+            *((key, -m) for key, m in bj),
+            (AccumulatedProblem.D_key(k), -1),
+        ]
         rows.append(Row(k, tuple(terms), off))
     return paths, rows, sizes
 
 
 def departure_vars(instance: Instance, grid: DelayGrid) -> list[IntVar]:
     step, nd = grid.delay_step, grid.num_steps
-    return [IntVar(AccumulatedProblem.d_key(f), nd + 1, tuple(float(step * a) for a in range(nd + 1)), flight=f,
-                   role="departure") for f in instance.flights]
+    return [
+        IntVar(
+            AccumulatedProblem.d_key(f),
+            nd + 1,
+            tuple(float(step * a) for a in range(nd + 1)),
+            flight=f,
+            role="departure",
+        )
+        for f in instance.flights
+    ]
 
 
-def check_accumulated(instance: Instance, grid: DelayGrid, res: Resolution, delays: dict, *, delta_t: int,
-                      rule: str) -> list[str]:
+def check_accumulated(
+    instance: Instance,
+    grid: DelayGrid,
+    res: Resolution,
+    delays: dict,
+    *,
+    delta_t: int,
+    both_may_move: bool,
+    only_if_real: bool,
+) -> list[str]:
     """Independent check of a resolution of a manoeuvre model: departures on the grid; along each
     flight's conflicts (in path order) the accumulated delay grows only by that flight's own
-    manoeuvre delays; then ``rule`` at each conflict: "flexible" (real ⇒ exactly one flew, never
-    both), "flexible_both" (real ⇒ at least one flew) or "exclusive" (real ⇒ exactly one flew,
-    not real ⇒ none); and the total is Σ arrival delays."""
+    manoeuvre delays; at each conflict, real ⇒ at least one flew, never both unless
+    ``both_may_move``, and not real ⇒ none flew when ``only_if_real``; and the total is Σ arrival
+    delays."""
     from atmexp.models.departure_delay import off_grid
 
     wrong = off_grid(res.departure, grid)
@@ -437,8 +489,9 @@ def check_accumulated(instance: Instance, grid: DelayGrid, res: Resolution, dela
         acc = res.departure[f]
         for t, k in enumerate(ks):
             if res.at_conflict.get((f, k)) != acc:
-                wrong.append(f"flight {f}: accumulated delay {res.at_conflict.get((f, k))} at conflict {k}, "
-                             f"expected {acc}")
+                wrong.append(
+                    f"flight {f}: accumulated delay {res.at_conflict.get((f, k))} at conflict {k}, expected {acc}"
+                )
             acc = res.at_conflict.get((f, k), acc)
             nxt = res.at_conflict.get((f, ks[t + 1])) if t + 1 < len(ks) else res.arrival_delay.get(f)
             inc = (nxt if nxt is not None else acc) - acc
@@ -449,11 +502,11 @@ def check_accumulated(instance: Instance, grid: DelayGrid, res: Resolution, dela
     for k, ((i, j), (lo, hi)) in enumerate(zip(instance.conflicts, instance.forbidden_differences(delta_t))):
         real = lo <= res.at_conflict.get((i, k), 0) - res.at_conflict.get((j, k), 0) <= hi
         n = flew.get((i, k), False) + flew.get((j, k), False)
-        if rule != "flexible_both" and n == 2:
+        if not both_may_move and n == 2:
             wrong.append(f"conflict {k} {(i, j)}: both flights manoeuvre")
         if real and n == 0:
             wrong.append(f"conflict {k} {(i, j)} is real and nobody manoeuvres")
-        if rule == "exclusive" and not real and n:
+        if only_if_real and not real and n:
             wrong.append(f"conflict {k} {(i, j)} is not real, yet a flight manoeuvres")
     total = sum(res.arrival_delay.values())
     if abs(total - res.total_delay) > 1e-6:

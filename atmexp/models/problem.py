@@ -50,7 +50,7 @@ class ModelInstance(Instance):
                 raise ValueError(f"constraint ({u}, {v}) [{lo}, {hi}] weight {w}: need u < v < {n}, lo ≤ hi, w ≥ 1")
 
     @classmethod
-    def of(cls, base: Instance, *, model: str, variables, costs, bands, weights, kinds=None) -> "ModelInstance":
+    def of(cls, base: Instance, *, model: str, variables, costs, bands, weights, kinds=None) -> ModelInstance:
         """Build from constraints ``bands`` = (u, v, lo, hi) with u < v (minutes)."""
         return cls(
             flights=tuple(range(len(variables))),
@@ -82,18 +82,31 @@ class ModelInstance(Instance):
 
     def to_dict(self) -> dict[str, Any]:
         out = super().to_dict()
-        out.update(model=self.model, variables=[list(v) for v in self.variables], costs=list(self.costs),
-                   weights=list(self.weights), bands=[list(b) for b in self.bands], kinds=list(self.kinds),
-                   base=self.base.to_dict() if self.base is not None else None)
+        out.update(
+            model=self.model,
+            variables=[list(v) for v in self.variables],
+            costs=list(self.costs),
+            weights=list(self.weights),
+            bands=[list(b) for b in self.bands],
+            kinds=list(self.kinds),
+            base=self.base.to_dict() if self.base is not None else None,
+        )
         return out
 
     @property
     def fingerprint(self) -> str:
         """sha256 of the base instance and everything the model derived from it."""
-        return fingerprint({"model": self.model, "base": self.base.fingerprint if self.base else None,
-                            "variables": [list(v) for v in self.variables], "costs": list(self.costs),
-                            "weights": list(self.weights), "conflicts": [list(c) for c in self.conflicts],
-                            "bands": [list(b) for b in self.bands]})
+        return fingerprint(
+            {
+                "model": self.model,
+                "base": self.base.fingerprint if self.base else None,
+                "variables": [list(v) for v in self.variables],
+                "costs": list(self.costs),
+                "weights": list(self.weights),
+                "conflicts": [list(c) for c in self.conflicts],
+                "bands": [list(b) for b in self.bands],
+            }
+        )
 
 
 @dataclass(frozen=True)
@@ -112,10 +125,11 @@ class Resolution:
     shapes: dict[int, float] = field(default_factory=dict)
 
 
-def remaining_conflicts(instance: Instance, at_conflict: dict[tuple[int, int], int], *,
-                        delta_t: int = DELTA_T_MIN) -> list[int]:
+def remaining_conflicts(
+    instance: Instance, at_conflict: dict[tuple[int, int], int], *, delta_t: int = DELTA_T_MIN
+) -> list[int]:
     """The conflicts k of ``instance`` that are real when flight i reaches k with accumulated delay
-    D_{i,k}: D_{i,k} − D_{j,k} ∈ B_k (MODEL.md §2, the paper's accumulated-delay condition)."""
+    D_{i,k}: D_{i,k} − D_{j,k} ∈ B_k (docs/model.md §2, the paper's accumulated-delay condition)."""
     out = []
     for k, ((i, j), (lo, hi)) in enumerate(zip(instance.conflicts, instance.forbidden_differences(delta_t))):
         if lo <= at_conflict[(i, k)] - at_conflict[(j, k)] <= hi:

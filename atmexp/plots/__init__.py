@@ -1,1 +1,2 @@
-"""Figures as PNGs (matplotlib, Agg backend), logged as MLflow artifacts by the tasks."""
+"""Figures as PNGs (matplotlib, Agg backend): the tasks' own, logged as MLflow artifacts by the
+tasks, and a sweep's parent-run figures (:mod:`atmexp.plots.aggregate`)."""

@@ -7,34 +7,25 @@ beside ours.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from atmexp.atomic import atomic_path  # noqa: E402
-from atmexp.instances.stats import Fit, degree_histogram  # noqa: E402
-
-STUDY_STYLE = dict(color="0.45", linestyle="--", marker="s", markersize=4, label="study (published)")
+from atmexp.instances.stats import Fit, degree_histogram
+from atmexp.plots.canvas import STUDY_STYLE, plt, save
 
 
-def save(fig, path: Path) -> Path:
-    """Write ``fig`` to ``path`` via a temporary file, so no half-written PNG is left behind."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        with atomic_path(path, what="figure") as tmp:
-            fig.savefig(tmp, dpi=130, bbox_inches="tight", format="png")
-    finally:
-        plt.close(fig)
-    return path
-
-
-def fig1_map(lat: np.ndarray, lon: np.ndarray, flight: np.ndarray, pair: tuple[int, int] | None,
-             pair_points: Mapping[int, np.ndarray] | None, path: Path, *, title: str) -> Path:
+def fig1_map(
+    lat: np.ndarray,
+    lon: np.ndarray,
+    flight: np.ndarray,
+    pair: tuple[int, int] | None,
+    pair_points: Mapping[int, np.ndarray] | None,
+    path: Path,
+    *,
+    title: str,
+) -> Path:
     """All routes, thin; one conflicting pair highlighted with its conflicting points."""
     fig, ax = plt.subplots(figsize=(9, 5))
     bounds = np.r_[0, np.flatnonzero(np.diff(flight)) + 1, len(flight)]
@@ -46,8 +37,14 @@ def fig1_map(lat: np.ndarray, lon: np.ndarray, flight: np.ndarray, pair: tuple[i
             ax.plot(lon[sel], lat[sel], color=colour, lw=2.2, label=f"flight {f}", zorder=4)
             if pair_points and f in pair_points:
                 idx = pair_points[f]
-                ax.scatter(lon[sel][idx], lat[sel][idx], color="k", s=1.5, zorder=5,
-                           label="conflicting points" if f == pair[0] else None)
+                ax.scatter(
+                    lon[sel][idx],
+                    lat[sel][idx],
+                    color="k",
+                    s=1.5,
+                    zorder=5,
+                    label="conflicting points" if f == pair[0] else None,
+                )
         ax.legend(loc="lower left", fontsize=8)
     ax.set_xlabel("longitude [°]")
     ax.set_ylabel("latitude [°]")
@@ -56,8 +53,14 @@ def fig1_map(lat: np.ndarray, lon: np.ndarray, flight: np.ndarray, pair: tuple[i
     return save(fig, path)
 
 
-def fig2_components(dmax: Sequence[int], components: Sequence[int], isolated: Sequence[int], path: Path, *,
-                    study: Mapping[str, Sequence[int]] | None = None) -> Path:
+def fig2_components(
+    dmax: Sequence[int],
+    components: Sequence[int],
+    isolated: Sequence[int],
+    path: Path,
+    *,
+    study: Mapping[str, Sequence[int]] | None = None,
+) -> Path:
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(dmax, components, "o-", label="components (non-isolated)")
     ax.plot(dmax, isolated, "^-", label="isolated flights")
@@ -94,8 +97,9 @@ def fig4_degree(degrees: np.ndarray, fit: Fit, path: Path, *, max_delay: int) ->
     ax.semilogy(centres, density, "o", label="degree density (bins of 5)")
     if np.isfinite(fit.slope):
         xs = np.linspace(centres.min(), centres.max(), 50)
-        ax.semilogy(xs, 10 ** (fit.intercept + fit.slope * xs), "-",
-                    label=f"fit: α = {fit.slope:.4f} ± {fit.stderr:.4f}")
+        ax.semilogy(
+            xs, 10 ** (fit.intercept + fit.slope * xs), "-", label=f"fit: α = {fit.slope:.4f} ± {fit.stderr:.4f}"
+        )
     ax.set_xlabel("degree")
     ax.set_ylabel("density")
     ax.legend(fontsize=8)
@@ -112,11 +116,14 @@ def fit_vs_dmax(dmax: Sequence[int], fits: Sequence[Fit], path: Path, *, symbol:
     return save(fig, path)
 
 
-def fig6_treewidth(points_by_dmax: Mapping[int, tuple[np.ndarray, np.ndarray, np.ndarray]],
-                   fits: Mapping[int, Fit], path: Path) -> Path:
+def fig6_treewidth(
+    points_by_dmax: Mapping[int, tuple[np.ndarray, np.ndarray, np.ndarray]], fits: Mapping[int, Fit], path: Path
+) -> Path:
     """Treewidth vs size; hollow markers are upper bounds (not proven exact)."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for (d, (sizes, widths, exact)), colour in zip(sorted(points_by_dmax.items()), plt.cm.viridis(np.linspace(0, 1, len(points_by_dmax)))):
+    for (d, (sizes, widths, exact)), colour in zip(
+        sorted(points_by_dmax.items()), plt.cm.viridis(np.linspace(0, 1, len(points_by_dmax)))
+    ):
         ax.scatter(sizes[exact], widths[exact], s=10, color=colour, label=f"$d_{{max}}$={d}")
         ax.scatter(sizes[~exact], widths[~exact], s=14, facecolors="none", edgecolors=colour)
         f = fits[d]

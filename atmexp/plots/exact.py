@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.colors import ListedColormap
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
-
-from atmexp.plots.dataset import save  # noqa: E402
+from atmexp.plots.canvas import plt, save
 
 
 def validity_map_figure(vm, path: Path, *, title: str) -> Path:
@@ -20,8 +16,9 @@ def validity_map_figure(vm, path: Path, *, title: str) -> Path:
     arr = vm.as_array()
     fig, ax = plt.subplots(figsize=(5.2, 4.6))
     le, lc = np.array(vm.lambdas_encoding), np.array(vm.lambdas_conflict)
-    ax.pcolormesh(_edges(lc), _edges(le), arr, cmap=ListedColormap(["0.8", "tab:green"]), vmin=0, vmax=1,
-                  shading="flat")
+    ax.pcolormesh(
+        _edges(lc), _edges(le), arr, cmap=ListedColormap(["0.8", "tab:green"]), vmin=0, vmax=1, shading="flat"
+    )
     for b in vm.boundary:
         x, y = (b.fixed, b.midpoint) if b.axis == "encoding" else (b.midpoint, b.fixed)
         ax.plot(x, y, "k.", ms=3)

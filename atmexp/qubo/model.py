@@ -1,4 +1,4 @@
-r"""The departure-delay QUBO of the study (MODEL.md §4) in a chosen encoding, as a dimod BQM.
+r"""The departure-delay QUBO of the study (docs/model.md §4) in a chosen encoding, as a dimod BQM.
 
 Flight i takes delay d_i = Δ_d·a_i, a_i ∈ {0, …, N_d}, written in bits by an
 :class:`~atmexp.qubo.encodings.Encoding` (one-hot by default: x_{i,l}, "d[i,l]" in the paper).
@@ -37,10 +37,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol, runtime_checkable
 
 import dimod
 import numpy as np
 
+from atmexp.errors import check_choice
 from atmexp.fingerprint import fingerprint
 from atmexp.instances.instance import Instance
 from atmexp.qubo.encodings import Encoding, Part, Terms
@@ -48,7 +50,7 @@ from atmexp.qubo.encodings.one_hot import OneHot, label
 from atmexp.qubo.grid import DelayGrid
 from atmexp.standards import DELTA_T_MIN
 
-__all__ = ["DelayGrid", "PenaltyWeights", "Qubo", "Decoded", "build_qubo", "label"]
+__all__ = ["BuildsOwnQubo", "DelayGrid", "PenaltyWeights", "Qubo", "Decoded", "build_qubo", "label"]
 
 DELAY_SCALES: tuple[str, ...] = ("normalized", "minutes")
 
@@ -61,8 +63,7 @@ class PenaltyWeights:
     delay_scale: str = "normalized"
 
     def __post_init__(self) -> None:
-        if self.delay_scale not in DELAY_SCALES:
-            raise ValueError(f"delay_scale must be one of {', '.join(DELAY_SCALES)}, not {self.delay_scale!r}")
+        check_choice("delay_scale", self.delay_scale, DELAY_SCALES, error=ValueError)
 
     def delay_unit(self, grid: DelayGrid) -> float:
         """Minutes per unit of f_delay: d_max when normalized, 1 otherwise."""
@@ -118,7 +119,7 @@ class Qubo:
             out[p] = out[u] * out[v]
         return out
 
-    def decode(self, samples: np.ndarray) -> "Decoded":
+    def decode(self, samples: np.ndarray) -> Decoded:
         """Decode binary samples whose columns follow :attr:`variables` (vectorised).
 
         A read is *encoding-valid* when every flight's bits are a valid state of the encoding, and
@@ -134,7 +135,7 @@ class Qubo:
         encoding_ok = np.ones(reads, dtype=bool)
         start = 0
         for c, bits in enumerate(self.flight_bits):
-            valid, a = self.encoding.decode(samples[:, start:start + len(bits)], nd)
+            valid, a = self.encoding.decode(samples[:, start : start + len(bits)], nd)
             start += len(bits)
             encoding_ok &= valid
             delays[:, c] = np.where(valid, a * step, -1)
@@ -174,12 +175,6 @@ class Qubo:
             }
         )
 
-    @property
-    def structure_fingerprint(self) -> str:
-        """sha256 of the interaction graph only (what an embedding depends on)."""
-        edges = sorted(tuple(sorted(e)) for e in self.bqm.quadratic)
-        return fingerprint({"variables": sorted(self.bqm.variables), "edges": edges})
-
 
 @dataclass(frozen=True, eq=False)
 class Decoded:
@@ -187,6 +182,15 @@ class Decoded:
     feasible: np.ndarray
     delays: np.ndarray
     total_delay: np.ndarray
+
+
+@runtime_checkable
+class BuildsOwnQubo(Protocol):
+    """A problem that states its own f (a model's problem, :mod:`atmexp.models.general`): its own
+    variables, grid and parts, with the weights and the encoding given here. :func:`build_qubo`
+    hands such a problem over whole; the :class:`Qubo` it returns has ``instance`` = the problem."""
+
+    def build_qubo(self, *, weights: PenaltyWeights, encoding: Encoding, delta_t: int = DELTA_T_MIN) -> Qubo: ...
 
 
 def _part_bqm(part: Part, variables) -> dimod.BinaryQuadraticModel:
@@ -202,15 +206,16 @@ def build_qubo(
     encoding: Encoding | None = None,
     delta_t: int = DELTA_T_MIN,
 ) -> Qubo:
-    """Build f for ``instance`` on ``grid`` with penalty ``weights`` in ``encoding`` (one-hot)."""
+    """Build f for ``instance`` on ``grid`` with penalty ``weights`` in ``encoding`` (one-hot); a
+    :class:`BuildsOwnQubo` problem builds its own (on its own grid)."""
     encoding = encoding if encoding is not None else OneHot()
-    own = getattr(instance, "build_qubo", None)
-    if own is not None:  # a model's own problem (atmexp.models.general)
-        return own(weights=weights, encoding=encoding, delta_t=delta_t)
+    if isinstance(instance, BuildsOwnQubo):
+        return instance.build_qubo(weights=weights, encoding=encoding, delta_t=delta_t)
     terms = encoding.terms(instance, grid, delay_unit=weights.delay_unit(grid), delta_t=delta_t)
     d, e, c = terms.delay, terms.encoding, terms.conflict
     linear = {
-        v: weights.delay * d.linear.get(v, 0.0) + weights.encoding * e.linear.get(v, 0.0)
+        v: weights.delay * d.linear.get(v, 0.0)
+        + weights.encoding * e.linear.get(v, 0.0)
         + weights.conflict * c.linear.get(v, 0.0)
         for v in terms.variables
     }
@@ -224,5 +229,4 @@ def build_qubo(
                 quadratic[key] = w * coef
     offset = weights.delay * d.offset + weights.encoding * e.offset + weights.conflict * c.offset
     bqm = dimod.BinaryQuadraticModel(linear, quadratic, offset, dimod.BINARY)
-    return Qubo(bqm=bqm, instance=instance, grid=grid, weights=weights, encoding=encoding, terms=terms,
-                delta_t=delta_t)
+    return Qubo(bqm=bqm, instance=instance, grid=grid, weights=weights, encoding=encoding, terms=terms, delta_t=delta_t)

@@ -30,22 +30,44 @@ def _setting(text: str) -> tuple[str, object]:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m atmexp.sapi", description=(
-        "A local D-Wave Solver API service whose solvers are atmexp's QPU emulator. Point any Ocean "
-        "client at it: DWaveSampler(endpoint='http://HOST:PORT/sapi/v2/', token=TOKEN)."))
+    p = argparse.ArgumentParser(
+        prog="python -m atmexp.sapi",
+        description=(
+            "A local D-Wave Solver API service whose solvers are atmexp's QPU emulator. Point any Ocean "
+            "client at it: DWaveSampler(endpoint='http://HOST:PORT/sapi/v2/', token=TOKEN)."
+        ),
+    )
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
-    p.add_argument("--token", default=os.environ.get("ATMEXP_SAPI_TOKEN"),
-                   help="the API token clients must send (default: $ATMEXP_SAPI_TOKEN)")
-    p.add_argument("--solvers", default=",".join(MODELS),
-                   help=f"comma-separated targets to offer (default all: {','.join(MODELS)})")
+    p.add_argument(
+        "--token",
+        default=os.environ.get("ATMEXP_SAPI_TOKEN"),
+        help="the API token clients must send (default: $ATMEXP_SAPI_TOKEN)",
+    )
+    p.add_argument(
+        "--solvers",
+        default=",".join(MODELS),
+        help=f"comma-separated targets to offer (default all: {','.join(MODELS)})",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of every problem's samples (default 0)")
-    p.add_argument("--yield", dest="yield_fraction", type=float, default=None,
-                   help="share of each chip's qubits that work, e.g. 0.99 (default: all)")
+    p.add_argument(
+        "--yield",
+        dest="yield_fraction",
+        type=float,
+        default=None,
+        help="share of each chip's qubits that work, e.g. 0.99 (default: all)",
+    )
     p.add_argument("--yield-seed", type=int, default=0, help="which qubits --yield removes (default 0)")
-    p.add_argument("--set", dest="settings", type=_setting, action="append", default=[], metavar="KEY=VALUE",
-                   help="an emulator setting (a field of atmexp.solvers.emulator.EmulatorSettings but the ranges "
-                        "and timing, which are each solver's own), repeatable")
+    p.add_argument(
+        "--set",
+        dest="settings",
+        type=_setting,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an emulator setting (a field of atmexp.solvers.emulator.EmulatorSettings but the ranges "
+        "and timing, which are each solver's own), repeatable",
+    )
     p.add_argument("--log-level", default="info", choices=("debug", "info", "warning", "error"))
     return p
 
@@ -79,11 +101,14 @@ def main(argv: list[str] | None = None) -> int:
 
         fixed = sorted(set(settings) & SOLVER_FIELDS)
         if fixed:
-            raise ValueError(f"--set {fixed[0]}: each solver takes its ranges and timing from the device it "
-                             f"emulates ({', '.join(sorted(SOLVER_FIELDS))}); set another field")
+            raise ValueError(
+                f"--set {fixed[0]}: each solver takes its ranges and timing from the device it "
+                f"emulates ({', '.join(sorted(SOLVER_FIELDS))}); set another field"
+            )
         EmulatorSettings(**settings)  # a bad --set fails here, with the field's name
-        solvers = make_solvers(targets, settings=settings, seed=args.seed, yield_fraction=args.yield_fraction,
-                               yield_seed=args.yield_seed)
+        solvers = make_solvers(
+            targets, settings=settings, seed=args.seed, yield_fraction=args.yield_fraction, yield_seed=args.yield_seed
+        )
         for s in solvers:  # build the descriptions before listening
             _ = s.properties
         _warm_up(solvers[0])

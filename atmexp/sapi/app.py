@@ -31,7 +31,8 @@ import hashlib
 import hmac
 import time
 import zlib
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import orjson
 from fastapi import FastAPI, Request
@@ -54,8 +55,9 @@ def _json(obj: Any, kind: str, *, status: int = 200, headers: dict | None = None
 
 
 def _error(code: int, msg: str) -> Response:
-    return Response(orjson.dumps({"error_code": code, "error_msg": msg}), status_code=code,
-                    media_type="application/json")
+    return Response(
+        orjson.dumps({"error_code": code, "error_msg": msg}), status_code=code, media_type="application/json"
+    )
 
 
 def select_fields(obj: dict, spec: str | None) -> dict:
@@ -101,7 +103,9 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
     """The service: ``solvers`` behind ``token``; problems seeded from ``seed``."""
     store = ProblemStore(solvers, seed=seed)
     by_name = {s.name: s for s in solvers}
-    app = FastAPI(title="atmexp Solver API (emulated QPUs)", docs_url=f"{PREFIX}/docs", openapi_url=f"{PREFIX}/openapi.json")
+    app = FastAPI(
+        title="atmexp Solver API (emulated QPUs)", docs_url=f"{PREFIX}/docs", openapi_url=f"{PREFIX}/openapi.json"
+    )
     app.state.store = store
     app.router.add_event_handler("shutdown", store.close)
 
@@ -171,8 +175,14 @@ def create_app(solvers: list[EmulatedSolver], *, token: str, seed: int = 0) -> F
 
     @app.get(PREFIX + "/problems/")
     @app.get(PREFIX + "/problems")
-    async def statuses(id: str | None = None, timeout: float | None = None, label: str | None = None,  # noqa: A002
-                       status: str | None = None, solver: str | None = None, max_results: int = 1000):
+    async def statuses(
+        id: str | None = None,
+        timeout: float | None = None,
+        label: str | None = None,  # noqa: A002
+        status: str | None = None,
+        solver: str | None = None,
+        max_results: int = 1000,
+    ):
         if id is None:
             return _json(store.search(label=label, status=status, solver=solver, max_results=max_results), "problems")
         ids = [i for i in id.split(",") if i]

@@ -34,8 +34,8 @@ Answer ``{"format": "qp", …}``:
 from __future__ import annotations
 
 import base64
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -99,8 +99,14 @@ def decode_problem(data: Mapping, *, qubits: Sequence[int], couplers: Sequence[S
     if not np.all(np.isfinite(quad)):
         raise ProblemDataError("data.quad has a non-finite value")
     order = np.argsort(active, kind="stable")
-    return QuadraticProblem(active=active[order], h=lin[on][order], u=live[:, 0], v=live[:, 1], j=quad,
-                            offset=float(data.get("offset") or 0.0))
+    return QuadraticProblem(
+        active=active[order],
+        h=lin[on][order],
+        u=live[:, 0],
+        v=live[:, 1],
+        j=quad,
+        offset=float(data.get("offset") or 0.0),
+    )
 
 
 def encode_answer(

@@ -30,7 +30,7 @@ import threading
 import uuid
 from collections import defaultdict
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from typing import Any
 
 import dimod
@@ -58,7 +58,7 @@ class JobError(Exception):
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).isoformat()
+    return datetime.now(UTC).isoformat()
 
 
 @dataclass(eq=False)
@@ -81,8 +81,15 @@ class Problem:
     messages: list[dict] = field(default_factory=list)
 
     def status_dict(self, *, answer: bool = False) -> dict:
-        out: dict[str, Any] = {"id": self.id, "type": self.type, "solver": self.solver.identity, "label": self.label,
-                               "status": self.status, "submitted_on": self.submitted_on, "solved_on": self.solved_on}
+        out: dict[str, Any] = {
+            "id": self.id,
+            "type": self.type,
+            "solver": self.solver.identity,
+            "label": self.label,
+            "status": self.status,
+            "submitted_on": self.submitted_on,
+            "solved_on": self.solved_on,
+        }
         if self.status == "FAILED":
             out["error_message"] = self.error
         if answer and self.answer is not None:
@@ -90,12 +97,22 @@ class Problem:
         return out
 
     def info(self) -> dict:
-        return {"id": self.id, "data": self.data, "params": self.params,
-                "metadata": {"solver": self.solver.identity, "type": self.type, "label": self.label,
-                             "status": self.status, "submitted_by": "atmexp-sapi-user",
-                             "submitted_on": self.submitted_on, "solved_on": self.solved_on,
-                             "messages": self.messages},
-                "answer": self.answer}
+        return {
+            "id": self.id,
+            "data": self.data,
+            "params": self.params,
+            "metadata": {
+                "solver": self.solver.identity,
+                "type": self.type,
+                "label": self.label,
+                "status": self.status,
+                "submitted_by": "atmexp-sapi-user",
+                "submitted_on": self.submitted_on,
+                "solved_on": self.solved_on,
+                "messages": self.messages,
+            },
+            "answer": self.answer,
+        }
 
 
 def _number(params: dict, key: str, default: float, lo: float, hi: float, *, integer: bool = False) -> float:
@@ -114,34 +131,54 @@ def check_params(solver: EmulatedSolver, params: dict) -> dict:
     props = solver.properties
     unknown = sorted(set(params) - (set(PARAMETERS) - {"label"}))
     if unknown:
-        raise JobError(400, f"unknown parameter {unknown[0]!r} for solver {solver.name}; allowed: "
-                            f"{', '.join(sorted(set(PARAMETERS) - {'label'}))}")
+        raise JobError(
+            400,
+            f"unknown parameter {unknown[0]!r} for solver {solver.name}; allowed: "
+            f"{', '.join(sorted(set(PARAMETERS) - {'label'}))}",
+        )
     run = {
         "num_reads": int(_number(params, "num_reads", 1, *props["num_reads_range"], integer=True)),
-        "annealing_time": float(_number(params, "annealing_time", props["default_annealing_time"],
-                                        *props["annealing_time_range"])),
-        "programming_thermalization": float(_number(params, "programming_thermalization",
-                                                    props["default_programming_thermalization"],
-                                                    *props["programming_thermalization_range"])),
-        "readout_thermalization": float(_number(params, "readout_thermalization",
-                                                props["default_readout_thermalization"],
-                                                *props["readout_thermalization_range"])),
+        "annealing_time": float(
+            _number(params, "annealing_time", props["default_annealing_time"], *props["annealing_time_range"])
+        ),
+        "programming_thermalization": float(
+            _number(
+                params,
+                "programming_thermalization",
+                props["default_programming_thermalization"],
+                *props["programming_thermalization_range"],
+            )
+        ),
+        "readout_thermalization": float(
+            _number(
+                params,
+                "readout_thermalization",
+                props["default_readout_thermalization"],
+                *props["readout_thermalization_range"],
+            )
+        ),
     }
     run["answer_mode"] = params.get("answer_mode", "histogram")
     if run["answer_mode"] not in ("histogram", "raw"):
-        raise JobError(400, f"parameter answer_mode={run['answer_mode']!r} is not allowed; allowed values: histogram, raw")
+        raise JobError(
+            400, f"parameter answer_mode={run['answer_mode']!r} is not allowed; allowed values: histogram, raw"
+        )
     run["auto_scale"] = params.get("auto_scale", True)
     if not isinstance(run["auto_scale"], bool):
         raise JobError(400, f"parameter auto_scale={run['auto_scale']!r} must be a boolean")
     run["max_answers"] = int(_number(params, "max_answers", run["num_reads"], 1, run["num_reads"], integer=True))
-    duration = (run["annealing_time"] + run["readout_thermalization"]) * run["num_reads"] + \
-        run["programming_thermalization"]
+    duration = (run["annealing_time"] + run["readout_thermalization"]) * run["num_reads"] + run[
+        "programming_thermalization"
+    ]
     limit = props["problem_run_duration_range"][1]
     if duration > limit:
-        raise JobError(400, f"problem run duration {duration:g} us = (annealing_time {run['annealing_time']:g} + "
-                            f"readout_thermalization {run['readout_thermalization']:g}) * num_reads {run['num_reads']} + "
-                            f"programming_thermalization {run['programming_thermalization']:g} exceeds "
-                            f"problem_run_duration_range [0, {limit:g}] us")
+        raise JobError(
+            400,
+            f"problem run duration {duration:g} us = (annealing_time {run['annealing_time']:g} + "
+            f"readout_thermalization {run['readout_thermalization']:g}) * num_reads {run['num_reads']} + "
+            f"programming_thermalization {run['programming_thermalization']:g} exceeds "
+            f"problem_run_duration_range [0, {limit:g}] us",
+        )
     return run
 
 
@@ -155,18 +192,34 @@ def run_problem(problem: Problem) -> dict:
     keep = p.j != 0.0
     u = np.array([index[int(q)] for q in p.u[keep]], dtype=np.int64)
     v = np.array([index[int(q)] for q in p.v[keep]], dtype=np.int64)
-    bqm = dimod.BinaryQuadraticModel.from_numpy_vectors(p.h, (u, v, p.j[keep]), 0.0, vartype,
-                                                        variable_order=p.active.tolist())
-    ss = solver.sampler.sample(bqm, num_reads=run["num_reads"], annealing_time=run["annealing_time"],
-                               seed=problem.seed, auto_scale=run["auto_scale"], answer_mode=run["answer_mode"])
+    bqm = dimod.BinaryQuadraticModel.from_numpy_vectors(
+        p.h, (u, v, p.j[keep]), 0.0, vartype, variable_order=p.active.tolist()
+    )
+    ss = solver.sampler.sample(
+        bqm,
+        num_reads=run["num_reads"],
+        annealing_time=run["annealing_time"],
+        seed=problem.seed,
+        auto_scale=run["auto_scale"],
+        answer_mode=run["answer_mode"],
+    )
     cols = [ss.variables.index(q) for q in p.active.tolist()]
     rows = slice(0, run["max_answers"])
-    timing = solver.timing(num_reads=run["num_reads"], annealing_time=run["annealing_time"], num_active=len(p.active),
-                           programming_thermalization=run["programming_thermalization"],
-                           readout_thermalization=run["readout_thermalization"])
-    return encode_answer(solutions=ss.record.sample[rows][:, cols], active=p.active,
-                         energies=ss.record.energy[rows], num_occurrences=ss.record.num_occurrences[rows],
-                         num_variables=solver.num_qubits, timing=timing)
+    timing = solver.timing(
+        num_reads=run["num_reads"],
+        annealing_time=run["annealing_time"],
+        num_active=len(p.active),
+        programming_thermalization=run["programming_thermalization"],
+        readout_thermalization=run["readout_thermalization"],
+    )
+    return encode_answer(
+        solutions=ss.record.sample[rows][:, cols],
+        active=p.active,
+        energies=ss.record.energy[rows],
+        num_occurrences=ss.record.num_occurrences[rows],
+        num_variables=solver.num_qubits,
+        timing=timing,
+    )
 
 
 class ProblemStore:
@@ -180,8 +233,9 @@ class ProblemStore:
         self._lock = threading.Condition()
         self._queues = {name: queue.Queue() for name in self.solvers}
         self._closing = threading.Event()
-        self._workers = [threading.Thread(target=self._work, args=(name,), name=f"sapi-{name}", daemon=True)
-                         for name in self.solvers]
+        self._workers = [
+            threading.Thread(target=self._work, args=(name,), name=f"sapi-{name}", daemon=True) for name in self.solvers
+        ]
         for w in self._workers:
             w.start()
 
@@ -195,8 +249,13 @@ class ProblemStore:
         with self._lock:
             self._problems[problem.id] = problem
         self._queues[problem.solver.name].put(problem)
-        log.info("problem %s for %s: %s reads, label %r", problem.id, problem.solver.name,
-                 problem.params.get("num_reads", 1), problem.label)
+        log.info(
+            "problem %s for %s: %s reads, label %r",
+            problem.id,
+            problem.solver.name,
+            problem.params.get("num_reads", 1),
+            problem.label,
+        )
         return problem.status_dict()
 
     def _accept(self, job: Any) -> Problem:
@@ -209,8 +268,11 @@ class ProblemStore:
             raise JobError(404, f"solver {name!r} not found; available: {', '.join(self.solvers)}")
         graph_id = (ident.get("version") or {}).get("graph_id") if isinstance(ident, dict) else None
         if graph_id is not None and graph_id != solver.identity["version"]["graph_id"]:
-            raise JobError(404, f"solver {name!r} with graph_id {graph_id!r} not found; its current graph_id is "
-                                f"{solver.identity['version']['graph_id']!r} (the working graph changed)")
+            raise JobError(
+                404,
+                f"solver {name!r} with graph_id {graph_id!r} not found; its current graph_id is "
+                f"{solver.identity['version']['graph_id']!r} (the working graph changed)",
+            )
         ptype = job.get("type")
         if ptype not in ("ising", "qubo"):
             raise JobError(400, f"problem type {ptype!r} is not supported by {name}; allowed values: ising, qubo")
@@ -223,14 +285,30 @@ class ProblemStore:
             decoded = decode_problem(data, qubits=solver.qubits, couplers=solver.couplers)
         except ProblemDataError as exc:
             raise JobError(400, str(exc)) from None
-        content = fingerprint({"solver": solver.identity, "type": ptype, "params": params,
-                               "lin": data.get("lin"), "quad": data.get("quad")})
+        content = fingerprint(
+            {
+                "solver": solver.identity,
+                "type": ptype,
+                "params": params,
+                "lin": data.get("lin"),
+                "quad": data.get("quad"),
+            }
+        )
         with self._lock:
             repeat = self._repeats[content]
             self._repeats[content] += 1
         digest = hashlib.sha256(f"{self.seed}:{content}:{repeat}".encode()).digest()
-        return Problem(id=str(uuid.uuid4()), solver=solver, type=ptype, label=job.get("label"), params=params,
-                       data=data, seed=int.from_bytes(digest[:16], "little"), decoded=decoded, run=run)
+        return Problem(
+            id=str(uuid.uuid4()),
+            solver=solver,
+            type=ptype,
+            label=job.get("label"),
+            params=params,
+            data=data,
+            seed=int.from_bytes(digest[:16], "little"),
+            decoded=decoded,
+            run=run,
+        )
 
     # --------------------------------------------------------------------------- the workers
     def _work(self, name: str) -> None:
@@ -296,13 +374,18 @@ class ProblemStore:
         """Whether one of ``ids`` is finished or unknown, or the service stops (long polling ends)."""
         with self._lock:
             return self._closing.is_set() or any(
-                self._problems.get(i) is None or self._problems[i].status in TERMINAL for i in ids)
+                self._problems.get(i) is None or self._problems[i].status in TERMINAL for i in ids
+            )
 
     def search(self, *, label: str | None, status: str | None, solver: str | None, max_results: int) -> list[dict]:
         with self._lock:
-            found = [p.status_dict() for p in reversed(list(self._problems.values()))
-                     if (label is None or p.label == label) and (status is None or p.status == status)
-                     and (solver is None or p.solver.name == solver)]
+            found = [
+                p.status_dict()
+                for p in reversed(list(self._problems.values()))
+                if (label is None or p.label == label)
+                and (status is None or p.status == status)
+                and (solver is None or p.solver.name == solver)
+            ]
         return found[:max_results]
 
     def cancel(self, problem_id: str) -> dict:

@@ -42,8 +42,17 @@ from atmexp.solvers.emulator import (
 
 #: Emulator settings each solver takes from the device it emulates, not from the service's options
 #: (``readout_time_us``: an answer's readout follows the solver's timing data).
-SOLVER_FIELDS = frozenset({"h_range", "j_range", "programming_time_us", "programming_thermalization_us",
-                           "delay_between_reads_us", "readout_thermalization_us", "readout_time_us"})
+SOLVER_FIELDS = frozenset(
+    {
+        "h_range",
+        "j_range",
+        "programming_time_us",
+        "programming_thermalization_us",
+        "delay_between_reads_us",
+        "readout_thermalization_us",
+        "readout_time_us",
+    }
+)
 
 #: The parameters a submitted problem may carry (besides ``x_``-prefixed ones, which are refused).
 PARAMETERS = {
@@ -73,14 +82,29 @@ class SolverModel:
     per_qubit_coupling_range: tuple[float, float] = (-9.0, 6.0)
 
 
-MODELS: dict[str, SolverModel] = {m.target: m for m in (
-    SolverModel("chimera_c12", "emulated_DW_2X_C12", "D-Wave 2X", "2000q", (-2.0, 2.0)),
-    SolverModel("chimera_c16", "emulated_DW_2000Q_C16", "D-Wave 2000Q", "2000q", (-2.0, 2.0)),
-    SolverModel("pegasus_p16", "emulated_Advantage_P16", "Advantage", "advantage", (-4.0, 4.0),
-                per_qubit_coupling_range=(-18.0, 15.0)),
-    SolverModel("zephyr_z15", "emulated_Advantage2", "Advantage2", "advantage", (-4.0, 4.0),
-                per_qubit_coupling_range=(-18.0, 15.0)),
-)}
+MODELS: dict[str, SolverModel] = {
+    m.target: m
+    for m in (
+        SolverModel("chimera_c12", "emulated_DW_2X_C12", "D-Wave 2X", "2000q", (-2.0, 2.0)),
+        SolverModel("chimera_c16", "emulated_DW_2000Q_C16", "D-Wave 2000Q", "2000q", (-2.0, 2.0)),
+        SolverModel(
+            "pegasus_p16",
+            "emulated_Advantage_P16",
+            "Advantage",
+            "advantage",
+            (-4.0, 4.0),
+            per_qubit_coupling_range=(-18.0, 15.0),
+        ),
+        SolverModel(
+            "zephyr_z15",
+            "emulated_Advantage2",
+            "Advantage2",
+            "advantage",
+            (-4.0, 4.0),
+            per_qubit_coupling_range=(-18.0, 15.0),
+        ),
+    )
+}
 
 
 def nominal_qubits(family: str, shape: tuple[int, ...]) -> int:
@@ -103,7 +127,7 @@ def readout_time_us(timing: dict, num_qubits: int) -> float:
     model (``pwl_log_log``: log10 time against log10 qubits; ``pwl_linear``), as the client's
     ``estimate_qpu_access_time`` computes it."""
     params = timing["readout_time_model_parameters"]
-    q, t = params[: len(params) // 2], params[len(params) // 2:]
+    q, t = params[: len(params) // 2], params[len(params) // 2 :]
     if timing["readout_time_model"] == "pwl_log_log":
         return float(10 ** np.interp(math.log10(max(num_qubits, 1)), q, t))
     return float(np.interp(num_qubits, q, t))
@@ -147,18 +171,26 @@ class EmulatedSolver:
 
     @cached_property
     def sampler(self) -> QpuEmulatorSampler:
-        return QpuEmulatorSampler(self.target.graph, topology_type=self.target.family,
-                                  topology_shape=list(self.target.shape), **self.emulator_settings)
+        return QpuEmulatorSampler(
+            self.target.graph,
+            topology_type=self.target.family,
+            topology_shape=list(self.target.shape),
+            **self.emulator_settings,
+        )
 
     @cached_property
     def emulator_settings(self) -> dict:
         """The emulator's settings: the service's, with this solver's ranges and timing data."""
         t = self.timing_data
-        return {**self.settings, "h_range": self.model.h_range, "j_range": self.model.j_range,
-                "programming_time_us": t["typical_programming_time"],
-                "programming_thermalization_us": t["default_programming_thermalization"],
-                "delay_between_reads_us": t["qpu_delay_time_per_sample"],
-                "readout_thermalization_us": t["default_readout_thermalization"]}
+        return {
+            **self.settings,
+            "h_range": self.model.h_range,
+            "j_range": self.model.j_range,
+            "programming_time_us": t["typical_programming_time"],
+            "programming_thermalization_us": t["default_programming_thermalization"],
+            "delay_between_reads_us": t["qpu_delay_time_per_sample"],
+            "readout_thermalization_us": t["default_readout_thermalization"],
+        }
 
     @cached_property
     def properties(self) -> dict:
@@ -169,8 +201,14 @@ class EmulatedSolver:
             "emulated": True,
             "device_kind": "simulated",
             "tags": ["emulated"],
-            "emulator": {"package": "atmexp", "version": __version__, "emulates": m.device,
-                         "target": m.target, "settings": settings, "seed": self.seed},
+            "emulator": {
+                "package": "atmexp",
+                "version": __version__,
+                "emulates": m.device,
+                "target": m.target,
+                "settings": settings,
+                "seed": self.seed,
+            },
             "chip_id": m.name,
             "topology": {"type": self.target.family, "shape": list(self.target.shape)},
             "num_qubits": self.num_qubits,
@@ -203,25 +241,45 @@ class EmulatedSolver:
             "identity": self.identity,
             "status": "ONLINE",
             "description": f"Emulated {self.model.device} ({self.target.family} {list(self.target.shape)}): "
-                           "atmexp's offline QPU emulator, not a quantum processor",
+            "atmexp's offline QPU emulator, not a quantum processor",
             "properties": self.properties,
             "avg_load": float(avg_load),
         }
 
-    def timing(self, *, num_reads: int, annealing_time: float, num_active: int,
-               programming_thermalization: float | None, readout_thermalization: float | None) -> dict:
+    def timing(
+        self,
+        *,
+        num_reads: int,
+        annealing_time: float,
+        num_active: int,
+        programming_thermalization: float | None,
+        readout_thermalization: float | None,
+    ) -> dict:
         """An answer's ``timing``: the emulator's timing model with this solver's timing data."""
         t = self.timing_data
-        pt = t["default_programming_thermalization"] if programming_thermalization is None else programming_thermalization
+        pt = (
+            t["default_programming_thermalization"]
+            if programming_thermalization is None
+            else programming_thermalization
+        )
         rt = t["default_readout_thermalization"] if readout_thermalization is None else readout_thermalization
-        return timing_model(num_reads=num_reads, annealing_time_us=annealing_time,
-                            readout_time_us=readout_time_us(t, num_active),
-                            delay_us=t["qpu_delay_time_per_sample"] + rt,
-                            programming_time_us=t["typical_programming_time"] + pt)
+        return timing_model(
+            num_reads=num_reads,
+            annealing_time_us=annealing_time,
+            readout_time_us=readout_time_us(t, num_active),
+            delay_us=t["qpu_delay_time_per_sample"] + rt,
+            programming_time_us=t["typical_programming_time"] + pt,
+        )
 
 
-def make_solvers(targets: list[str], *, settings: dict | None = None, seed: int = 0,
-                 yield_fraction: float | None = None, yield_seed: int = 0) -> list[EmulatedSolver]:
+def make_solvers(
+    targets: list[str],
+    *,
+    settings: dict | None = None,
+    seed: int = 0,
+    yield_fraction: float | None = None,
+    yield_seed: int = 0,
+) -> list[EmulatedSolver]:
     """The service's solvers on ``targets`` (names of :data:`MODELS`), each with the emulator
     ``settings`` (fields of :class:`~atmexp.solvers.emulator.EmulatorSettings`) and, with
     ``yield_fraction``, that share of its qubits working (drawn with ``yield_seed``)."""
@@ -229,5 +287,9 @@ def make_solvers(targets: list[str], *, settings: dict | None = None, seed: int 
     if unknown:
         raise ValueError(f"unknown target {unknown[0]!r}; allowed values: {', '.join(MODELS)}")
     assert set(MODELS) <= set(TARGETS)
-    return [EmulatedSolver(MODELS[name], make_target(name, yield_fraction=yield_fraction, seed=yield_seed),
-                           dict(settings or {}), seed) for name in targets]
+    return [
+        EmulatedSolver(
+            MODELS[name], make_target(name, yield_fraction=yield_fraction, seed=yield_seed), dict(settings or {}), seed
+        )
+        for name in targets
+    ]

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import math
 
-from atmexp._numba import numba
 import numpy as np
+
+from atmexp._numba import numba
 
 # Below exp(-40) ≈ 4e-18 a proposal cannot be accepted by a 53-bit uniform draw anyway; skipping
 # the draw saves most of the cold replicas' work.

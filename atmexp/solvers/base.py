@@ -60,7 +60,7 @@ class Solver:
     def __init__(self, cfg) -> None:
         self.cfg = cfg
         #: The device's working graph, once :meth:`open` connected to one.
-        self.target: "Target | None" = None
+        self.target: Target | None = None
         #: The problem label a device shows for this job's calls.
         self.label: str | None = None
         #: Reads one call of the device can take (None: no limit).
@@ -80,14 +80,16 @@ class Solver:
             raise UserError(f"solver.num_gauges={gauges} must divide solver.num_reads={cfg.num_reads}")
         emb = getattr(root, "embedding", None) if root is not None else None
         if emb is not None and emb.target == DEVICE_TARGET and not cls.opens_device:
-            raise UserError(f"embedding.target={DEVICE_TARGET} (the device's working graph) needs a solver that "
-                            f"opens a device (solver=dwave_qpu), not solver={cfg.name}")
+            raise UserError(
+                f"embedding.target={DEVICE_TARGET} (the device's working graph) needs a solver that "
+                f"opens a device (solver=dwave_qpu), not solver={cfg.name}"
+            )
 
     @classmethod
     def preflight(cls, cfg) -> None:
         """Called before a task that samples does any work (a QPU checks its credentials)."""
 
-    def open(self, *, embedding=None) -> "Target | None":
+    def open(self, *, embedding=None) -> Target | None:
         """Connect, before any work (and before the job's run is opened); a device returns its
         working graph, the target to embed on (``embedding``: the embedding config, which a device
         checks against itself). Raises :class:`UserError` for what a user must fix."""
@@ -113,7 +115,7 @@ class Solver:
         """What a run should record about the opened device (after :meth:`open`)."""
         return {}
 
-    def sampler(self, target: "Target | None") -> "dimod.Sampler":
+    def sampler(self, target: Target | None) -> dimod.Sampler:
         """The dimod sampler: on the logical QUBO, or (``embedded``) the structured child on ``target``."""
         raise NotImplementedError
 

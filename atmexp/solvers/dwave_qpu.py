@@ -42,7 +42,6 @@ import logging
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Optional
 
 from atmexp.errors import UserError
 from atmexp.solvers.base import SOLVERS, EmbeddedSolverConfig, Solver, positive
@@ -69,12 +68,12 @@ class DWaveQpuConfig(EmbeddedSolverConfig):
 
     name: str = "dwave_qpu"
     num_reads: int = 10000
-    qpu_solver: Optional[str] = None
-    profile: Optional[str] = None
+    qpu_solver: str | None = None
+    profile: str | None = None
     split_reads: bool = True
     answer_mode: str = "histogram"
     auto_scale: bool = True
-    label: Optional[str] = None
+    label: str | None = None
     connect_timeout_s: float = 5.0
     connect_retries: int = 2
 
@@ -102,8 +101,11 @@ def device_kind_of(properties: dict) -> str:
     >>> device_kind_of({"category": "qpu", "device_kind": "simulated"}), device_kind_of({"category": "hybrid"})
     ('simulated', 'classical')
     """
-    if properties.get("emulated") is True or properties.get("device_kind") in ("simulated", "classical") \
-            or "emulated" in (properties.get("tags") or ()):
+    if (
+        properties.get("emulated") is True
+        or properties.get("device_kind") in ("simulated", "classical")
+        or "emulated" in (properties.get("tags") or ())
+    ):
         return "simulated"
     return "qpu" if str(properties.get("category", "")).lower() == "qpu" else "classical"
 
@@ -136,19 +138,24 @@ class DWaveQpu(Solver):
     def check(cls, cfg, root):
         super().check(cfg, root)
         if cfg.answer_mode not in ANSWER_MODES:
-            raise UserError(f"solver.answer_mode={cfg.answer_mode!r} is not allowed; allowed values: "
-                            f"{', '.join(ANSWER_MODES)}")
+            raise UserError(
+                f"solver.answer_mode={cfg.answer_mode!r} is not allowed; allowed values: {', '.join(ANSWER_MODES)}"
+            )
         positive("solver.connect_timeout_s", cfg.connect_timeout_s)
         positive("solver.connect_retries", cfg.connect_retries, low=0)
         emb = getattr(root, "embedding", None)
         if emb is not None:
             if emb.target == "solver_properties":
-                raise UserError("embedding.target=solver_properties describes a saved working graph, but with "
-                                "solver=dwave_qpu the device's own is used: set embedding.target=device or the "
-                                "target of the solver's topology")
+                raise UserError(
+                    "embedding.target=solver_properties describes a saved working graph, but with "
+                    "solver=dwave_qpu the device's own is used: set embedding.target=device or the "
+                    "target of the solver's topology"
+                )
             if emb.target_yield is not None or list(emb.faulty_qubits):
-                raise UserError("embedding.target_yield and embedding.faulty_qubits do not apply to solver=dwave_qpu: "
-                                "the device's working graph already lacks its missing qubits")
+                raise UserError(
+                    "embedding.target_yield and embedding.faulty_qubits do not apply to solver=dwave_qpu: "
+                    "the device's working graph already lacks its missing qubits"
+                )
 
     @classmethod
     def preflight(cls, cfg) -> None:
@@ -180,8 +187,10 @@ class DWaveQpu(Solver):
         try:
             opts = {k: v for k, v in ocean_options.items() if k != "solver"}
             with Client.from_config(client="qpu", **opts) as client:
-                found = [f"{s.name} ({_topology(s.properties)[0]} {list(_topology(s.properties)[1])})"
-                         for s in client.get_solvers()]
+                found = [
+                    f"{s.name} ({_topology(s.properties)[0]} {list(_topology(s.properties)[1])})"
+                    for s in client.get_solvers()
+                ]
         except Exception:  # noqa: BLE001  (the message is what matters)
             return "the list of solvers could not be read"
         return "available: " + (", ".join(found) if found else "none")
@@ -208,12 +217,19 @@ class DWaveQpu(Solver):
                 raise UserError(
                     f"embedding.target={target} is {want[0]} {list(want[1])}, but the solver {self.device.solver.name} "
                     f"is {family} {list(shape)}: with solver=dwave_qpu the device is the target; set "
-                    f"embedding.target={match or 'device'}")
+                    f"embedding.target={match or 'device'}"
+                )
         self._check_limits(props)
         graph = self.device.to_networkx_graph()
-        self.target = Target(self.device.solver.name, family, shape, graph, removed=_missing_qubits(family, shape, graph),
-                             source=f"D-Wave solver {self.device.solver.name} (graph_id "
-                                    f"{self.device.solver.graph_id}) at {self.endpoint}")
+        self.target = Target(
+            self.device.solver.name,
+            family,
+            shape,
+            graph,
+            removed=_missing_qubits(family, shape, graph),
+            source=f"D-Wave solver {self.device.solver.name} (graph_id "
+            f"{self.device.solver.graph_id}) at {self.endpoint}",
+        )
         return self.target
 
     def _connect(self, opts: dict, target: str) -> None:
@@ -232,16 +248,25 @@ class DWaveQpu(Solver):
             if getattr(sampler, "client", None) is not None:
                 sampler.client.close()
             if isinstance(exc, (SolverAuthenticationError, ResourceAuthenticationError)):
-                raise UserError(f"the Solver API at {self.endpoint} refused the token (HTTP 401): check the token "
-                                "of your dwave config (`dwave config inspect`) or DWAVE_API_TOKEN") from None
+                raise UserError(
+                    f"the Solver API at {self.endpoint} refused the token (HTTP 401): check the token "
+                    "of your dwave config (`dwave config inspect`) or DWAVE_API_TOKEN"
+                ) from None
             if isinstance(exc, SolverNotFoundError):
-                wanted = (f"solver.qpu_solver={self.cfg.qpu_solver!r}" if self.cfg.qpu_solver else
-                          f"a QPU solver for embedding.target={target}" if "solver" in opts else "a QPU solver")
+                wanted = (
+                    f"solver.qpu_solver={self.cfg.qpu_solver!r}"
+                    if self.cfg.qpu_solver
+                    else f"a QPU solver for embedding.target={target}"
+                    if "solver" in opts
+                    else "a QPU solver"
+                )
                 raise UserError(f"no {wanted} at {self.endpoint}; {self._available(opts)}") from None
             if isinstance(exc, RequestError) and exc.error_code is not None:
-                raise UserError(f"{self.endpoint} answered HTTP {exc.error_code} ({exc.error_msg or exc}) where the "
-                                "Solver API lists its solvers: is it a Solver API endpoint? (DWAVE_API_ENDPOINT or "
-                                "the endpoint of your dwave config; the local service's ends in /sapi/v2/)") from None
+                raise UserError(
+                    f"{self.endpoint} answered HTTP {exc.error_code} ({exc.error_msg or exc}) where the "
+                    "Solver API lists its solvers: is it a Solver API endpoint? (DWAVE_API_ENDPOINT or "
+                    "the endpoint of your dwave config; the local service's ends in /sapi/v2/)"
+                ) from None
             if isinstance(exc, RequestException):
                 raise UserError(f"cannot reach the Solver API at {self.endpoint}: {_reason(exc)}") from None
             raise
@@ -251,8 +276,10 @@ class DWaveQpu(Solver):
         name, cfg = self.device.solver.name, self.cfg
         lo, hi = props.get("annealing_time_range", (0.0, math.inf))
         if not lo <= cfg.anneal_time_us <= hi:
-            raise UserError(f"solver.anneal_time_us={cfg.anneal_time_us:g} is outside {name}'s annealing_time_range "
-                            f"[{lo:g}, {hi:g}] us")
+            raise UserError(
+                f"solver.anneal_time_us={cfg.anneal_time_us:g} is outside {name}'s annealing_time_range "
+                f"[{lo:g}, {hi:g}] us"
+            )
         per_gauge = cfg.num_reads // max(1, cfg.num_gauges)
         limit = self.device.solver.max_num_reads(annealing_time=cfg.anneal_time_us)
         if limit < 1:
@@ -261,7 +288,8 @@ class DWaveQpu(Solver):
             raise UserError(
                 f"one read of solver.anneal_time_us={cfg.anneal_time_us:g} does not fit {name}'s "
                 f"problem_run_duration_range {list(props.get('problem_run_duration_range', []))} us: "
-                f"(annealing_time + readout_thermalization {rt:g}) * 1 + programming_thermalization {pt:g}")
+                f"(annealing_time + readout_thermalization {rt:g}) * 1 + programming_thermalization {pt:g}"
+            )
         if per_gauge > limit and not cfg.split_reads:
             gauges = f" ({per_gauge} per call with solver.num_gauges={cfg.num_gauges})" if cfg.num_gauges else ""
             raise UserError(
@@ -269,7 +297,8 @@ class DWaveQpu(Solver):
                 f"(num_reads_range {list(props.get('num_reads_range', []))}; (annealing_time {cfg.anneal_time_us:g} + "
                 f"readout_thermalization) * reads + programming_thermalization <= "
                 f"{props.get('problem_run_duration_range', [0, math.inf])[1]:g} us): lower solver.num_reads or "
-                "set solver.split_reads=true to spread them over several calls")
+                "set solver.split_reads=true to spread them over several calls"
+            )
         self.max_reads_per_call = limit
 
     def tags(self):
@@ -277,15 +306,22 @@ class DWaveQpu(Solver):
             return {}
         solver = self.device.solver
         family, shape = _topology(self.device.properties)
-        return {"qpu_solver_id": str(solver.name), "qpu_graph_id": str(solver.graph_id or ""),
-                "target_topology": f"{family} {list(shape)}", "qpu_endpoint": str(self.endpoint)}
+        return {
+            "qpu_solver_id": str(solver.name),
+            "qpu_graph_id": str(solver.graph_id or ""),
+            "target_topology": f"{family} {list(shape)}",
+            "qpu_endpoint": str(self.endpoint),
+        }
 
     def sampler(self, target):
         return self.device
 
     def parameters(self):
-        params = {"annealing_time": self.cfg.anneal_time_us, "answer_mode": self.cfg.answer_mode,
-                  "auto_scale": self.cfg.auto_scale}
+        params = {
+            "annealing_time": self.cfg.anneal_time_us,
+            "answer_mode": self.cfg.answer_mode,
+            "auto_scale": self.cfg.auto_scale,
+        }
         if self.label:
             params["label"] = self.label
         return params
@@ -301,9 +337,12 @@ class DWaveQpu(Solver):
             return None
         solver = self.device.solver
         try:
-            return float(sum(solver.estimate_qpu_access_time(num_qubits, num_reads=r,
-                                                             annealing_time=self.cfg.anneal_time_us)
-                             for r in self.calls()))
+            return float(
+                sum(
+                    solver.estimate_qpu_access_time(num_qubits, num_reads=r, annealing_time=self.cfg.anneal_time_us)
+                    for r in self.calls()
+                )
+            )
         except (KeyError, ValueError) as exc:  # a timing model this client does not know: no estimate
             logging.getLogger(__name__).warning("no QPU access time estimate for %s: %s", solver.name, exc)
             return None
@@ -317,8 +356,10 @@ class DWaveQpu(Solver):
 
         name = self.device.solver.name if self.device is not None else "the solver"
         if isinstance(exc, BinaryQuadraticModelStructureError):
-            return UserError(f"the embedded problem uses qubits or couplers that {name} does not have; was the "
-                             f"embedding made for another working graph? ({exc})")
+            return UserError(
+                f"the embedded problem uses qubits or couplers that {name} does not have; was the "
+                f"embedding made for another working graph? ({exc})"
+            )
         if isinstance(exc, ResourceAuthenticationError):
             return UserError(f"the Solver API at {self.endpoint} refused the token (HTTP 401) while sampling")
         if isinstance(exc, SolverFailureError):

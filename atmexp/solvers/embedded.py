@@ -99,8 +99,14 @@ class CallRecorder(_PassThrough):
         call: dict = {"num_reads": int(parameters.get("num_reads", 1))}
         props = getattr(self.child, "properties", None) or {}
         if "h_range" in props and "j_range" in props:  # now: a gauge composite changes the model after the call
-            call.update(programmed_scaling(bqm, h_range=props["h_range"], j_range=props["j_range"],
-                                           auto_scale=bool(parameters.get("auto_scale", True))))
+            call.update(
+                programmed_scaling(
+                    bqm,
+                    h_range=props["h_range"],
+                    j_range=props["j_range"],
+                    auto_scale=bool(parameters.get("auto_scale", True)),
+                )
+            )
         ss = self.child.sample(bqm, **parameters)
         self._calls.append((call, ss))
         return ss
@@ -114,8 +120,9 @@ class CallRecorder(_PassThrough):
             call = dict(call, **{k: ss.info[k] for k in ("timing", "problem_id", "problem_label") if k in ss.info})
             emu = ss.info.get("emulator")
             if emu:
-                call.update(auto_scale_factor=float(emu["auto_scale_factor"]),
-                            c_max_programmed=float(emu["c_max_programmed"]))
+                call.update(
+                    auto_scale_factor=float(emu["auto_scale_factor"]), c_max_programmed=float(emu["c_max_programmed"])
+                )
             out.append(call)
         return out
 
@@ -211,8 +218,9 @@ def sample_embedded(
         **params,
     )
     raw = dimod.concatenate(recorder.raw) if len(recorder.raw) > 1 else recorder.raw[0]
-    return EmbeddedSamples(logical=ss.change_vartype(dimod.BINARY), raw=raw, calls=tuple(calls.calls()),
-                           emulator=calls.emulator_info())
+    return EmbeddedSamples(
+        logical=ss.change_vartype(dimod.BINARY), raw=raw, calls=tuple(calls.calls()), emulator=calls.emulator_info()
+    )
 
 
 class _Gauged(_PassThrough):
@@ -231,14 +239,17 @@ class _Gauged(_PassThrough):
         return SpinReversalTransformComposite(self.child).sample(bqm, srts=srts, **parameters)
 
 
-def reunembed(raw: dimod.SampleSet, bqm: dimod.BinaryQuadraticModel, chains: dict, *, chain_break: str) -> dimod.SampleSet:
+def reunembed(
+    raw: dimod.SampleSet, bqm: dimod.BinaryQuadraticModel, chains: dict, *, chain_break: str
+) -> dimod.SampleSet:
     """Logical samples from saved raw ones, with any chain-break method (for replay)."""
     from dwave.embedding import unembed_sampleset
 
     spin = bqm.spin if bqm.vartype is dimod.BINARY else bqm
     raw = raw.change_vartype(dimod.SPIN) if raw.vartype is not dimod.SPIN else raw
-    ss = unembed_sampleset(raw, chains, spin, chain_break_method=chain_break_method(chain_break, spin, chains),
-                           chain_break_fraction=True)
+    ss = unembed_sampleset(
+        raw, chains, spin, chain_break_method=chain_break_method(chain_break, spin, chains), chain_break_fraction=True
+    )
     return ss.change_vartype(dimod.BINARY)
 
 

@@ -48,9 +48,9 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import dimod
 import numpy as np
@@ -75,8 +75,9 @@ DEFAULTS: dict = {
 }
 
 
-def beta_ladder(*, beta_min: float, beta_max: float, num_temperatures: int,
-                betas: Sequence[float] | None = None) -> np.ndarray:
+def beta_ladder(
+    *, beta_min: float, beta_max: float, num_temperatures: int, betas: Sequence[float] | None = None
+) -> np.ndarray:
     """The ascending betas: ``betas`` sorted when given, else ``num_temperatures`` geometric
     steps from ``beta_min`` to ``beta_max``.
 
@@ -102,6 +103,7 @@ def icm_count(icm_temperatures: float, num_temperatures: int) -> int:
 
 def check_settings(settings: dict, *, prefix: str = "", error: type[Exception] = ValueError) -> None:
     """Raise ``error`` with a one-line message naming the key (``prefix`` + name) on a bad setting."""
+
     def bad(key: str, value, rule: str):
         raise error(f"{prefix}{key}={value} {rule}")
 
@@ -151,8 +153,14 @@ def ising_arrays(bqm: dimod.BinaryQuadraticModel):
     order = np.lexsort((dst, src))
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
-    return (labels, np.ascontiguousarray(h / scale), indptr, np.ascontiguousarray(dst[order]),
-            np.ascontiguousarray(val[order]), scale)
+    return (
+        labels,
+        np.ascontiguousarray(h / scale),
+        indptr,
+        np.ascontiguousarray(dst[order]),
+        np.ascontiguousarray(val[order]),
+        scale,
+    )
 
 
 _compiled = threading.Lock()
@@ -171,9 +179,20 @@ def compile_kernels() -> float:
             indptr = np.array([0, 1, 2], dtype=np.int64)
             nbr = np.array([1, 0], dtype=np.int64)
             w = np.array([1.0, 1.0])
-            k.pt_icm_read(h, indptr, nbr, w, np.array([1.0, 2.0]), 1, 1, 1,
-                          np.array([1, 2, 3, 4], dtype=np.uint64), np.zeros(2, np.int8),
-                          np.zeros(1, np.int64), np.zeros(2, np.int64))
+            k.pt_icm_read(
+                h,
+                indptr,
+                nbr,
+                w,
+                np.array([1.0, 2.0]),
+                1,
+                1,
+                1,
+                np.array([1, 2, 3, 4], dtype=np.uint64),
+                np.zeros(2, np.int8),
+                np.zeros(1, np.int64),
+                np.zeros(2, np.int64),
+            )
             _compile_seconds.append(time.perf_counter() - t0)
         return _compile_seconds[0]
 
@@ -182,8 +201,9 @@ def read_states(seed: int | None, num_reads: int) -> tuple[int, np.ndarray]:
     """The root entropy and one xoshiro256** state (4 uint64) per read, from
     ``np.random.SeedSequence(seed).spawn(num_reads)``."""
     root = np.random.SeedSequence(seed)
-    states = np.array([child.generate_state(4, dtype=np.uint64) for child in root.spawn(num_reads)],
-                      dtype=np.uint64).reshape(num_reads, 4)
+    states = np.array(
+        [child.generate_state(4, dtype=np.uint64) for child in root.spawn(num_reads)], dtype=np.uint64
+    ).reshape(num_reads, 4)
     states[~states.any(axis=1), 0] = 1  # xoshiro's one forbidden state
     return int(root.entropy), states
 
@@ -195,8 +215,15 @@ class PtIcmSampler(dimod.Sampler):
     parameters = {"num_reads": [], "seed": [], **{key: [] for key in DEFAULTS}}
     properties = {"defaults": dict(DEFAULTS), "energy_units": "betas in units of max |h_i|, |J_ij| of the SPIN model"}
 
-    def sample(self, bqm: dimod.BinaryQuadraticModel, *, num_reads: int = 1, seed: int | None = None,
-               num_threads: int | None = None, **options) -> dimod.SampleSet:
+    def sample(
+        self,
+        bqm: dimod.BinaryQuadraticModel,
+        *,
+        num_reads: int = 1,
+        seed: int | None = None,
+        num_threads: int | None = None,
+        **options,
+    ) -> dimod.SampleSet:
         """``num_reads`` independent runs seeded by ``seed`` (None: fresh entropy, reported), on
         ``num_threads`` threads (default: the usable cores); ``options`` override
         :data:`DEFAULTS`."""
@@ -209,8 +236,12 @@ class PtIcmSampler(dimod.Sampler):
         check_settings(settings)
         if num_reads < 1:
             raise ValueError(f"num_reads={num_reads} must be >= 1")
-        betas = beta_ladder(beta_min=settings["beta_min"], beta_max=settings["beta_max"],
-                            num_temperatures=settings["num_temperatures"], betas=settings["betas"])
+        betas = beta_ladder(
+            beta_min=settings["beta_min"],
+            beta_max=settings["beta_max"],
+            num_temperatures=settings["num_temperatures"],
+            betas=settings["betas"],
+        )
         num_icm = icm_count(settings["icm_temperatures"], betas.size)
         labels, h, indptr, nbr, w, scale = ising_arrays(bqm)
         entropy, states = read_states(seed, num_reads)
@@ -225,8 +256,9 @@ class PtIcmSampler(dimod.Sampler):
         def read(i: int) -> None:
             t0 = time.perf_counter()
             if n:
-                k.pt_icm_read(h, indptr, nbr, w, betas, sweeps, every, num_icm, states[i], spins[i], swaps[i],
-                              counters[i])
+                k.pt_icm_read(
+                    h, indptr, nbr, w, betas, sweeps, every, num_icm, states[i], spins[i], swaps[i], counters[i]
+                )
             wall[i] = time.perf_counter() - t0
 
         threads = max(1, min(num_threads or usable_cores(), num_reads))
@@ -241,24 +273,26 @@ class PtIcmSampler(dimod.Sampler):
 
         samples = spins if bqm.vartype is dimod.SPIN else (spins + 1) // 2
         moves = int(counters[:, 0].sum())
-        info = {"pt_icm": {
-            "wall_time_per_read_s": float(wall.mean()),
-            "read_wall_s": wall.tolist(),
-            "wall_s": total,
-            "threads": threads,
-            "jit_first_call_s": compile_s,
-            "seed": entropy,
-            "read_seeds": "np.random.SeedSequence(seed).spawn(num_reads), 4 uint64 each (xoshiro256**)",
-            "energy_scale": scale,
-            "betas": betas.tolist(),
-            "num_sweeps": sweeps,
-            "icm_every": every,
-            "icm_temperatures": num_icm,
-            "icm_moves": moves,
-            "icm_moves_per_read": moves / num_reads,
-            "icm_mean_cluster_size": float(counters[:, 1].sum()) / moves if moves else 0.0,
-            "swap_acceptance": (swaps.sum(axis=0) / (2.0 * sweeps * num_reads)).tolist(),
-        }}
+        info = {
+            "pt_icm": {
+                "wall_time_per_read_s": float(wall.mean()),
+                "read_wall_s": wall.tolist(),
+                "wall_s": total,
+                "threads": threads,
+                "jit_first_call_s": compile_s,
+                "seed": entropy,
+                "read_seeds": "np.random.SeedSequence(seed).spawn(num_reads), 4 uint64 each (xoshiro256**)",
+                "energy_scale": scale,
+                "betas": betas.tolist(),
+                "num_sweeps": sweeps,
+                "icm_every": every,
+                "icm_temperatures": num_icm,
+                "icm_moves": moves,
+                "icm_moves_per_read": moves / num_reads,
+                "icm_mean_cluster_size": float(counters[:, 1].sum()) / moves if moves else 0.0,
+                "swap_acceptance": (swaps.sum(axis=0) / (2.0 * sweeps * num_reads)).tolist(),
+            }
+        }
         return dimod.SampleSet.from_samples_bqm((samples, labels), bqm, info=info)
 
 
@@ -271,7 +305,7 @@ class PtIcmConfig(SolverConfig):
     beta_min: float = DEFAULTS["beta_min"]
     beta_max: float = DEFAULTS["beta_max"]
     num_temperatures: int = DEFAULTS["num_temperatures"]
-    betas: Optional[list[float]] = field(default=None)
+    betas: list[float] | None = field(default=None)
     num_sweeps: int = DEFAULTS["num_sweeps"]
     icm_every: int = DEFAULTS["icm_every"]
     icm_temperatures: float = DEFAULTS["icm_temperatures"]

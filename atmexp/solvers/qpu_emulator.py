@@ -23,9 +23,11 @@ SETTINGS = tuple(f.name for f in dataclasses.fields(EmulatorSettings))
 
 QpuEmulatorConfig = dataclasses.make_dataclass(
     "QpuEmulatorConfig",
-    [("name", str, dataclasses.field(default="qpu_emulator")),
-     ("num_reads", int, dataclasses.field(default=10000)),
-     *[(f.name, _HINTS[f.name], dataclasses.field(default=f.default)) for f in dataclasses.fields(EmulatorSettings)]],
+    [
+        ("name", str, dataclasses.field(default="qpu_emulator")),
+        ("num_reads", int, dataclasses.field(default=10000)),
+        *[(f.name, _HINTS[f.name], dataclasses.field(default=f.default)) for f in dataclasses.fields(EmulatorSettings)],
+    ],
     bases=(EmbeddedSolverConfig,),
     namespace={"__doc__": "The emulator's run settings (reads, seed, gauges) and every EmulatorSettings field."},
 )
@@ -55,8 +57,13 @@ class QpuEmulator(Solver):
     def sampler(self, target):
         from atmexp.solvers.emulator import QpuEmulatorSampler
 
-        return QpuEmulatorSampler(target.graph, topology_type=target.family, topology_shape=list(target.shape),
-                                  seed=self.cfg.seed, **settings_of(self.cfg))
+        return QpuEmulatorSampler(
+            target.graph,
+            topology_type=target.family,
+            topology_shape=list(target.shape),
+            seed=self.cfg.seed,
+            **settings_of(self.cfg),
+        )
 
     def parameters(self):
         return {"annealing_time": self.cfg.anneal_time_us}

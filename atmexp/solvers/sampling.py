@@ -68,10 +68,18 @@ def sample(
             # that finds them from the couplings (the emulator): give them instead.
             params["chains"] = [list(c) for c in chains.values()]
         try:
-            out = sample_embedded(bqm, sampler, chains=chains, chain_strength=chain_strength,
-                                  chain_break=chain_break, num_reads=cfg.num_reads, num_gauges=cfg.num_gauges,
-                                  gauge_seed=cfg.seed, max_reads_per_call=solver.max_reads_per_call,
-                                  device_parameters=params)
+            out = sample_embedded(
+                bqm,
+                sampler,
+                chains=chains,
+                chain_strength=chain_strength,
+                chain_break=chain_break,
+                num_reads=cfg.num_reads,
+                num_gauges=cfg.num_gauges,
+                gauge_seed=cfg.seed,
+                max_reads_per_call=solver.max_reads_per_call,
+                device_parameters=params,
+            )
         except Exception as exc:
             err = solver.user_error(exc)
             if err is None:
@@ -126,9 +134,13 @@ def call_info(calls, *, emulator: dict | None = None) -> dict:
         reads = sum(c["num_reads"] for c in timed)
         keys = [k for k in timed[0]["timing"] if all(isinstance(c["timing"].get(k), (int, float)) for c in timed)]
         info["timing"] = {
-            k: (sum(c["timing"][k] * c["num_reads"] for c in timed) / reads if k in PER_READ_TIMING
-                else float(sum(c["timing"][k] for c in timed)))
-            for k in keys}
+            k: (
+                sum(c["timing"][k] * c["num_reads"] for c in timed) / reads
+                if k in PER_READ_TIMING
+                else float(sum(c["timing"][k] for c in timed))
+            )
+            for k in keys
+        }
     labels = sorted({c["problem_label"] for c in calls if c.get("problem_label")})
     if labels:
         info["problem_label"] = labels[0] if len(labels) == 1 else labels

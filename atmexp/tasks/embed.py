@@ -14,8 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from atmexp.cache import DiskCache
+from atmexp.instances.sources import make_instance
+from atmexp.models import problem_model_name
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import log_instance, make_embedding, make_instance, make_qubo, make_target_for
+from atmexp.tasks.inputs import log_instance
+from atmexp.tasks.stages import make_embedding, make_qubo, make_target_for
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -31,7 +34,7 @@ class EmbedConfig:
 
 
 @TASKS.register("embed", schema=EmbedConfig)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: RunRecorder) -> dict[str, float]:
     from atmexp.tasks.pipeline import qubo_size
 
     cache = DiskCache(cfg.cache_dir)
@@ -60,10 +63,23 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             physical_qubits_mean=float(sizes.mean()),
             physical_qubits_std=float(sizes.std()),
         )
-    rec.set_tags({"embedding_status": embedding.status, "embedding_cache": "hit" if hit else "miss",
-                  "target": target.name, "instance_name": instance.name, "encoding": qubo.encoding.name,
-                  "model": getattr(qubo.instance, "model", None) or "departure_delay"})
+    rec.set_tags(
+        {
+            "embedding_status": embedding.status,
+            "embedding_cache": "hit" if hit else "miss",
+            "target": target.name,
+            "instance_name": instance.name,
+            "encoding": qubo.encoding.name,
+            "model": problem_model_name(qubo.instance),
+        }
+    )
     rec.log_metrics(values)
-    log.info("%s on %s: %s, %d logical → %s physical qubits", instance.name, target.name, embedding.status,
-             qubo.num_logical_qubits, embedding.physical_qubits if embedding.ok else "n/a")
+    log.info(
+        "%s on %s: %s, %d logical → %s physical qubits",
+        instance.name,
+        target.name,
+        embedding.status,
+        qubo.num_logical_qubits,
+        embedding.physical_qubits if embedding.ok else "n/a",
+    )
     return values

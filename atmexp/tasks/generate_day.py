@@ -39,7 +39,7 @@ def check(cfg, root) -> None:
 
 
 @TASKS.register("generate_day", schema=GenerateDayConfig, check=check)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: RunRecorder) -> dict[str, float]:
     from atmexp.data.synthetic import SyntheticDayParams, generate_day
     from atmexp.data.trajdata import write_trajdata
 
@@ -55,9 +55,21 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     shipped = Path(cfg.dataset.path)
     same = shipped.is_file() and shipped.resolve() != out.resolve() and file_sha256(shipped) == digest
     rec.set_tags({"output": str(out), "output_sha256": digest, "matches_shipped": str(same).lower()})
-    values = {"flights": traj.num_flights, "points": traj.num_points, "time_generate_s": elapsed,
-              "output_bytes": out.stat().st_size, "matches_shipped": float(same)}
+    values = {
+        "flights": traj.num_flights,
+        "points": traj.num_points,
+        "time_generate_s": elapsed,
+        "output_bytes": out.stat().st_size,
+        "matches_shipped": float(same),
+    }
     rec.log_metrics(values)
-    log.info("wrote %s (%d flights, %d points, sha256 %s); identical to %s: %s",
-             out, traj.num_flights, traj.num_points, digest[:12], shipped, same)
+    log.info(
+        "wrote %s (%d flights, %d points, sha256 %s); identical to %s: %s",
+        out,
+        traj.num_flights,
+        traj.num_points,
+        digest[:12],
+        shipped,
+        same,
+    )
     return values

@@ -11,26 +11,30 @@ from __future__ import annotations
 import logging
 import math
 import time
-
-import numpy as np
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from atmexp.cache import DiskCache
 from atmexp.embedding.chains import embedded_ising, resolve_chain_strength
 from atmexp.embedding.minor import Embedding
 from atmexp.embedding.targets import TARGETS, Target
-from atmexp.errors import UserError
+from atmexp.errors import UserError, check_choice
 from atmexp.exact.reference import Reference
 from atmexp.instances.instance import Instance
+from atmexp.instances.sources import make_instance
 from atmexp.metrics.evaluate import Bootstrap, evaluate
+from atmexp.models import MODELS, problem_model_name
 from atmexp.qubo import c_max
 from atmexp.qubo.model import Qubo
 from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples, sample
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import log_instance, make_embedding, make_instance, make_qubo, make_reference, make_target_for
+from atmexp.tasks.inputs import log_instance
+from atmexp.tasks.stages import make_embedding, make_qubo, make_reference, make_target_for
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -59,8 +63,7 @@ class PipelineConfig(ExactTaskConfig):
 
 def check(cfg, root) -> None:
     for name in cfg.compare_targets:
-        if name not in TARGETS:
-            raise UserError(f"task.compare_targets: {name!r} is not allowed; allowed values: {', '.join(TARGETS)}")
+        check_choice("task.compare_targets[]", name, TARGETS)
     SOLVERS.get(root.solver.name).preflight(root.solver)  # no credentials, no run
 
 
@@ -128,7 +131,7 @@ def common_record(instance: Instance, qubo: Qubo, reference: Reference, notes: d
         "instance_fingerprint": instance.fingerprint,
         "qubo_fingerprint": qubo.fingerprint,
         "encoding": qubo.encoding.name,
-        "model": getattr(qubo.instance, "model", "departure_delay"),
+        "model": problem_model_name(qubo.instance),
         **notes,
     }
     return Record(values, tags)
@@ -140,16 +143,16 @@ def model_outcome(instance: Instance, qubo: Qubo, reference: Reference, samples:
     flights' own conflicts (``best_conflict_free``, tag ``optimum_conflict_free``); NaN, with the
     tag ``best_check``, when no read is feasible."""
     from atmexp.metrics.evaluate import sample_matrix
-    from atmexp.models import MODELS
 
-    model = MODELS.get(getattr(qubo.instance, "model", None) or "departure_delay")()
+    model = MODELS.get(problem_model_name(qubo.instance))()
     values: dict[str, float] = {}
     tags: dict[str, str] = {}
 
     def judge(delays: dict[int, int]):
         res = model.resolution(qubo.instance, delays)
-        return res, model.check_resolution(instance, qubo.grid, res, model_cfg, delta_t=qubo.delta_t,
-                                           problem=qubo.instance)
+        return res, model.check_resolution(
+            instance, qubo.grid, res, model_cfg, delta_t=qubo.delta_t, problem=qubo.instance
+        )
 
     if reference.delays is not None:
         res, wrong = judge(reference.delays)
@@ -195,8 +198,9 @@ def embedded_values(qubo: Qubo, embedding: Embedding, target: Target, chain_stre
 
 
 def _chain_strength(qubo: Qubo, embedding: Embedding, target: Target, emb_cfg) -> float:
-    return resolve_chain_strength(qubo.bqm, embedding.chains, target.graph, mode=emb_cfg.chain_strength_mode,
-                                  value=emb_cfg.chain_strength)
+    return resolve_chain_strength(
+        qubo.bqm, embedding.chains, target.graph, mode=emb_cfg.chain_strength_mode, value=emb_cfg.chain_strength
+    )
 
 
 def _per_target(qubo: Qubo, embedding: Embedding, target: Target, emb_cfg) -> dict[str, float]:
@@ -250,14 +254,18 @@ def bootstrap_of(cfg) -> Bootstrap:
     return Bootstrap(level=cfg.metrics.ci_level, resamples=cfg.metrics.bootstrap_resamples, seed=cfg.metrics.seed)
 
 
-def finish(rec: "RunRecorder", record: Record, timer: StageTimer) -> dict[str, float]:
+def finish(rec: RunRecorder, record: Record, timer: StageTimer) -> dict[str, float]:
     values = {**record.values, **timer.seconds}
     rec.set_tags(record.tags)
     rec.log_metrics(values)
     log.info(
         "result: p=%s  T99=%s us  best delay %s / optimum %s  (device %s, reference %s)",
-        _fmt(values.get("success_probability")), _fmt(values.get("t99_us")), _fmt(values.get("best_total_delay")),
-        _fmt(values.get("optimal_total_delay")), record.tags.get("device_kind", "?"), record.tags.get("reference"),
+        _fmt(values.get("success_probability")),
+        _fmt(values.get("t99_us")),
+        _fmt(values.get("best_total_delay")),
+        _fmt(values.get("optimal_total_delay")),
+        record.tags.get("device_kind", "?"),
+        record.tags.get("reference"),
     )
     return values
 
@@ -272,7 +280,7 @@ def _fmt(v: float | None) -> str:
 
 
 @TASKS.register("pipeline", schema=PipelineConfig, check=check, samples=True)
-def run(cfg, rec: "RunRecorder", *, solver=None) -> dict[str, float]:
+def run(cfg, rec: RunRecorder, *, solver=None) -> dict[str, float]:
     """The task; ``solver``: the job's solver, already opened (the CLI opens it before the run, so
     that a device that refuses the job leaves no run behind); opened and closed here when not given."""
     if solver is not None:
@@ -285,7 +293,7 @@ def run(cfg, rec: "RunRecorder", *, solver=None) -> dict[str, float]:
         solver.close()
 
 
-def _run(cfg, rec: "RunRecorder", solver) -> dict[str, float]:
+def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
     timer = StageTimer()
     cache = DiskCache(cfg.cache_dir)
     emb_cfg = cfg.embedding
@@ -298,20 +306,35 @@ def _run(cfg, rec: "RunRecorder", solver) -> dict[str, float]:
 
     with timer("qubo"):
         qubo, qubo_notes = make_qubo(instance, cfg, cache)
-    log.info("QUBO (%s): %d logical qubits (%d ancillas), %d couplers", qubo.encoding.name, qubo.num_logical_qubits,
-             qubo.num_ancillas, qubo.num_couplers)
+    log.info(
+        "QUBO (%s): %d logical qubits (%d ancillas), %d couplers",
+        qubo.encoding.name,
+        qubo.num_logical_qubits,
+        qubo.num_ancillas,
+        qubo.num_couplers,
+    )
 
     # Before the exact stage: on a device, a problem that does not fit stops the job at once.
     with timer("embedding"):
         target = make_target_for(emb_cfg, solver.target)
         embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
-    log.info("embedding on %s (%s): %s, %d physical qubits%s", target.name, emb_cfg.strategy, embedding.status,
-             embedding.physical_qubits, " (cached)" if hit else "")
+    log.info(
+        "embedding on %s (%s): %s, %d physical qubits%s",
+        target.name,
+        emb_cfg.strategy,
+        embedding.status,
+        embedding.physical_qubits,
+        " (cached)" if hit else "",
+    )
     if solver.opens_device and not embedding.ok:
-        tries = f"{emb_cfg.tries} tries of {emb_cfg.timeout_s:g} s" if emb_cfg.strategy == "minorminer" else "its one try"
-        raise UserError(f"the problem ({qubo.num_logical_qubits} logical qubits, {qubo.num_couplers} couplers) does "
-                        f"not fit {target.name}'s working graph ({target.graph.number_of_nodes()} qubits): "
-                        f"embedding={emb_cfg.strategy} found no embedding in {tries}")
+        tries = (
+            f"{emb_cfg.tries} tries of {emb_cfg.timeout_s:g} s" if emb_cfg.strategy == "minorminer" else "its one try"
+        )
+        raise UserError(
+            f"the problem ({qubo.num_logical_qubits} logical qubits, {qubo.num_couplers} couplers) does "
+            f"not fit {target.name}'s working graph ({target.graph.number_of_nodes()} qubits): "
+            f"embedding={emb_cfg.strategy} found no embedding in {tries}"
+        )
     rec.log_json(embedding.to_dict(), "embedding.json")
 
     with timer("exact"):
@@ -319,8 +342,12 @@ def _run(cfg, rec: "RunRecorder", solver) -> dict[str, float]:
     log.info("exact: %s, total delay %s, reference %s", reference.status, reference.total_delay, reference.label)
     record = common_record(instance, qubo, reference, qubo_notes)
     record.tags.update(device_kind=solver.device_kind, solver=solver.name)
-    record.tags.update(embedding_status=embedding.status, embedding_cache="hit" if hit else "miss",
-                       target=target.name, target_removed_qubits=str(len(target.removed)))
+    record.tags.update(
+        embedding_status=embedding.status,
+        embedding_cache="hit" if hit else "miss",
+        target=target.name,
+        target_removed_qubits=str(len(target.removed)),
+    )
     record.values.update(_embedding_metrics(embedding))
 
     chain_strength = None
@@ -346,11 +373,19 @@ def _run(cfg, rec: "RunRecorder", solver) -> dict[str, float]:
         estimate = solver.estimate_access_time_us(embedding.physical_qubits) if solver.embedded else None
         if estimate is not None:
             record.values["qpu_access_time_estimate_us"] = estimate
-            log.info("%s: %d call(s), estimated QPU access time %.3f s", target.name, len(solver.calls()), estimate / 1e6)
+            log.info(
+                "%s: %d call(s), estimated QPU access time %.3f s", target.name, len(solver.calls()), estimate / 1e6
+            )
         solver.label = getattr(cfg.solver, "label", None) or f"atmexp run {rec.run_id} ({instance.name})"
         with timer("sampling"):
-            samples = sample(solver, qubo.bqm, target=target, chains=embedding.chains, chain_strength=chain_strength,
-                             chain_break=emb_cfg.chain_break)
+            samples = sample(
+                solver,
+                qubo.bqm,
+                target=target,
+                chains=embedding.chains,
+                chain_strength=chain_strength,
+                chain_break=emb_cfg.chain_break,
+            )
         rec.log_json(samples_blob(samples.sampleset), "samples.json.gz", compress=True)
         if samples.raw is not None:
             rec.log_json(samples_blob(samples.raw), "raw_samples.json.gz", compress=True)

@@ -13,7 +13,7 @@ import gzip
 import json
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING
 
 from omegaconf import MISSING, OmegaConf
 
@@ -24,7 +24,7 @@ from atmexp.metrics.evaluate import evaluate
 from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import log_instance, make_qubo, make_reference
+from atmexp.tasks.inputs import log_instance
 from atmexp.tasks.pipeline import (
     ExactTaskConfig,
     StageTimer,
@@ -34,6 +34,7 @@ from atmexp.tasks.pipeline import (
     model_outcome,
     samples_blob,
 )
+from atmexp.tasks.stages import make_qubo, make_reference
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -48,7 +49,7 @@ class ReplayConfig(ExactTaskConfig):
 
     name: str = "replay"
     run_id: str = MISSING
-    tracking_uri: Optional[str] = None
+    tracking_uri: str | None = None
 
 
 def check(cfg, root) -> None:
@@ -65,7 +66,7 @@ def _load_samples(path):
 
 
 @TASKS.register("replay", schema=ReplayConfig, check=check)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: RunRecorder) -> dict[str, float]:
     from atmexp.solvers.embedded import reunembed
     from atmexp.tracking.artifacts import fetch_run
 
@@ -106,10 +107,18 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             record.tags["replay_chain_break"] = "as recorded (no raw samples)"
         total_reads = int(float(snap.params.get("solver.num_reads", logical.record.num_occurrences.sum())))
         per_read = snap.metrics.get("time_per_read_us", float(original.solver.get("anneal_time_us", 20.0)))
-        samples = Samples(logical, solver, device_kind, total_reads,
-                          wall_s=snap.metrics.get("time_sampling_s", math.nan), time_per_read_us=per_read,
-                          t99_basis=snap.tags.get("t99_basis", "anneal_time"), raw=raw, chains=chains,
-                          sweeps_per_read=snap.metrics.get("sweeps_per_read"))
+        samples = Samples(
+            logical,
+            solver,
+            device_kind,
+            total_reads,
+            wall_s=snap.metrics.get("time_sampling_s", math.nan),
+            time_per_read_us=per_read,
+            t99_basis=snap.tags.get("t99_basis", "anneal_time"),
+            raw=raw,
+            chains=chains,
+            sweeps_per_read=snap.metrics.get("sweeps_per_read"),
+        )
     rec.log_json(samples_blob(logical), "samples.json.gz", compress=True)
     with timer("metrics"):
         metrics = evaluate(qubo, reference.energy, samples, bootstrap=bootstrap_of(cfg))

@@ -14,10 +14,9 @@ import html
 import io
 import logging
 import tempfile
-from datetime import datetime, timezone
-from pathlib import Path
-
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from omegaconf import MISSING
@@ -71,27 +70,34 @@ def build_report(uri: str, names: list[str], *, workdir: Path) -> str:
     from atmexp.tracking.sweep import latest_parent_runs
 
     parents = latest_parent_runs(uri, names)
-    parts = [f"<!doctype html><html><head><meta charset=utf-8><title>atmexp report</title><style>{STYLE}</style>"
-             "</head><body><h1>atmexp: the study, experiment by experiment</h1>",
-             f"<p class=meta>Built {datetime.now(timezone.utc):%Y-%m-%d %H:%M UTC} from {html.escape(uri)}. "
-             "Results on the shipped synthetic North Atlantic day (not the study's data) unless a run says "
-             "otherwise; runs on the QPU emulator are simulations.</p>"]
+    parts = [
+        f"<!doctype html><html><head><meta charset=utf-8><title>atmexp report</title><style>{STYLE}</style>"
+        "</head><body><h1>atmexp: the study, experiment by experiment</h1>",
+        f"<p class=meta>Built {datetime.now(UTC):%Y-%m-%d %H:%M UTC} from {html.escape(uri)}. "
+        "Results on the shipped synthetic North Atlantic day (not the study's data) unless a run says "
+        "otherwise; runs on the QPU emulator are simulations.</p>",
+    ]
     for name in names:
         parts.append(f"<h2 id={name}>{html.escape(name)}</h2>")
-        parts.append(f"<p>Rerun: <code>atmexp -m +experiment={html.escape(name)}</code></p>")
+        parts.append(f"<p>Rerun: <code>atmexp -m experiment={html.escape(name)}</code></p>")
         found = parents.get(name)
         if found is None:
             parts.append("<p class=missing>Not run yet in this store.</p>")
             continue
         run, files = found.run, found.fetch(workdir)
-        parts.append(f"<p class=meta>Parent run <code>{run.info.run_id}</code>, status {run.info.status}, "
-                     f"{html.escape(run.data.tags.get('children', '?'))} jobs "
-                     f"({html.escape(run.data.tags.get('children_finished', '0'))} finished).</p>")
+        parts.append(
+            f"<p class=meta>Parent run <code>{run.info.run_id}</code>, status {run.info.status}, "
+            f"{html.escape(run.data.tags.get('children', '?'))} jobs "
+            f"({html.escape(run.data.tags.get('children_finished', '0'))} finished).</p>"
+        )
         for png in sorted(p for p in files if p.suffix == ".png"):
             data = base64.b64encode(png.read_bytes()).decode("ascii")
             parts.append(f"<img alt='{html.escape(png.stem)}' src='data:image/png;base64,{data}'>")
         # The comparison first, then any table the experiment's figure function wrote, then the aggregate.
-        known = {"comparison_with_study.csv": "Ours beside the study", "aggregate.csv": "Aggregate (median, 35 %, 65 %)"}
+        known = {
+            "comparison_with_study.csv": "Ours beside the study",
+            "aggregate.csv": "Aggregate (median, 35 %, 65 %)",
+        }
         extra = sorted(p.name for p in files if p.suffix == ".csv" and p.name not in known and p.name != "summary.csv")
         for fname in ["comparison_with_study.csv", *extra, "aggregate.csv"]:
             f = next((p for p in files if p.name == fname), None)
@@ -100,8 +106,11 @@ def build_report(uri: str, names: list[str], *, workdir: Path) -> str:
                 parts.append(f"<h3>{html.escape(label)}</h3>{_table(f.read_text())}")
         metrics = {k: v for k, v in sorted(run.data.metrics.items())}
         if metrics:
-            parts.append("<h3>Summary metrics</h3><table>" + "".join(
-                f"<tr><td>{html.escape(k)}</td><td>{v:.4g}</td></tr>" for k, v in metrics.items()) + "</table>")
+            parts.append(
+                "<h3>Summary metrics</h3><table>"
+                + "".join(f"<tr><td>{html.escape(k)}</td><td>{v:.4g}</td></tr>" for k, v in metrics.items())
+                + "</table>"
+            )
     parts.append("</body></html>")
     return "\n".join(parts)
 
@@ -117,7 +126,7 @@ class ReportConfig:
 
 
 @TASKS.register("report", schema=ReportConfig)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: RunRecorder) -> dict[str, float]:
     names = list(cfg.task.experiments) or experiment_names()
     with tempfile.TemporaryDirectory(prefix="atmexp-report-") as tmp:
         page = build_report(cfg.tracking.uri, names, workdir=Path(tmp))

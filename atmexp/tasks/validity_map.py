@@ -13,14 +13,17 @@ import logging
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING
 
 from atmexp.cache import DiskCache
 from atmexp.errors import UserError
+from atmexp.instances.sources import make_instance
+from atmexp.models import config_model_name
+from atmexp.penalties.from_map import MapSettings, cached_validity_map
 from atmexp.qubo.model import DelayGrid, PenaltyWeights
-from atmexp.qubo.penalties.from_map import MapSettings, cached_validity_map
 from atmexp.tasks import TASKS
-from atmexp.tasks.common import log_instance, make_encoding, make_instance, make_problem
+from atmexp.tasks.inputs import log_instance
+from atmexp.tasks.stages import make_encoding, make_problem
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -36,13 +39,15 @@ class ValidityMapConfig:
     name: str = "validity_map"
     delay_steps: list[int] = field(default_factory=list)
     workers: int = 2
-    timeout_s: Optional[float] = 600.0
+    timeout_s: float | None = 600.0
 
 
 def check(cfg, root) -> None:
     for step in cfg.delay_steps:
         if step < 1 or root.discretization.max_delay % step:
-            raise UserError(f"task.delay_steps: {step} does not divide discretization.max_delay={root.discretization.max_delay}")
+            raise UserError(
+                f"task.delay_steps: {step} does not divide discretization.max_delay={root.discretization.max_delay}"
+            )
     if cfg.workers < 1:
         raise UserError(f"task.workers={cfg.workers} must be >= 1")
 
@@ -68,7 +73,7 @@ def _map_json(vm) -> dict:
 
 
 @TASKS.register("validity_map", schema=ValidityMapConfig, check=check)
-def run(cfg, rec: "RunRecorder") -> dict[str, float]:
+def run(cfg, rec: RunRecorder) -> dict[str, float]:
     from atmexp.plots.exact import validity_map_figure
 
     cache = DiskCache(cfg.cache_dir)
@@ -77,20 +82,34 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
     instance = make_instance(cfg.instance, cfg.dataset, cache)
     log_instance(rec, cfg, instance)
     steps = list(task.delay_steps) or [cfg.discretization.delay_step]
-    settings = MapSettings(lambdas=tuple(pen.map_lambdas), refine_steps=pen.map_refine_steps, workers=task.workers,
-                           timeout_s=task.timeout_s)
+    settings = MapSettings(
+        lambdas=tuple(pen.map_lambdas),
+        refine_steps=pen.map_refine_steps,
+        workers=task.workers,
+        timeout_s=task.timeout_s,
+    )
     values: dict[str, float] = {"num_flights": instance.num_flights, "num_conflicts": instance.num_conflicts}
     on_multiples = []
     with tempfile.TemporaryDirectory(prefix="atmexp-validity-") as tmp:
         for step in steps:
             grid = DelayGrid(delay_step=step, max_delay=cfg.discretization.max_delay)
-            vm = cached_validity_map(make_problem(instance, cfg, grid), grid=grid, encoding=encoding, delay_weight=pen.delay,
-                                     delay_scale=pen.delay_scale,
-                                     settings=settings, cache=cache, progress=True)
+            vm = cached_validity_map(
+                make_problem(instance, cfg, grid),
+                grid=grid,
+                encoding=encoding,
+                delay_weight=pen.delay,
+                delay_scale=pen.delay_scale,
+                settings=settings,
+                cache=cache,
+                progress=True,
+            )
             quantum = pen.delay * step / PenaltyWeights(delay_scale=pen.delay_scale).delay_unit(grid)
             sfx = f"_dd{step}"
-            row = {"box_shaped": float(vm.box_shaped) if vm.box_shaped is not None else float("nan"),
-                   "feasible_energy": vm.feasible_energy, "time_map_s": vm.time_s}
+            row = {
+                "box_shaped": float(vm.box_shaped) if vm.box_shaped is not None else float("nan"),
+                "feasible_energy": vm.feasible_energy,
+                "time_map_s": vm.time_s,
+            }
             for axis in ("encoding", "conflict"):
                 for kind in ("threshold", "switch"):
                     v = getattr(vm, f"{kind}_{axis}")
@@ -103,14 +122,28 @@ def run(cfg, rec: "RunRecorder") -> dict[str, float]:
             if len(steps) == 1:
                 values.update(row)
             rec.log_json(_map_json(vm), f"validity_map{sfx}.json")
-            png = validity_map_figure(vm, Path(tmp) / f"validity_map{sfx}.png",
-                                      title=f"{instance.name} ({encoding.name}): N_f={instance.num_flights}, "
-                                            f"N_c={instance.num_conflicts}, Δ_d={step}, d_max={grid.max_delay}")
+            png = validity_map_figure(
+                vm,
+                Path(tmp) / f"validity_map{sfx}.png",
+                title=f"{instance.name} ({encoding.name}): N_f={instance.num_flights}, "
+                f"N_c={instance.num_conflicts}, Δ_d={step}, d_max={grid.max_delay}",
+            )
             rec.log_file(png, "figures")
-            log.info("Δ_d=%d: %s, switches (λ_e, λ_c) = (%s, %s), box-shaped %s", step, vm.status,
-                     vm.switch_encoding, vm.switch_conflict, vm.box_shaped)
-    rec.set_tags({"thresholds_on_step_multiples": str(all(on_multiples)).lower() if on_multiples else "n/a",
-                  "instance_name": instance.name, "encoding": encoding.name,
-                  "model": getattr(getattr(cfg, "model", None), "name", "departure_delay")})
+            log.info(
+                "Δ_d=%d: %s, switches (λ_e, λ_c) = (%s, %s), box-shaped %s",
+                step,
+                vm.status,
+                vm.switch_encoding,
+                vm.switch_conflict,
+                vm.box_shaped,
+            )
+    rec.set_tags(
+        {
+            "thresholds_on_step_multiples": str(all(on_multiples)).lower() if on_multiples else "n/a",
+            "instance_name": instance.name,
+            "encoding": encoding.name,
+            "model": config_model_name(cfg),
+        }
+    )
     rec.log_metrics(values)
     return values

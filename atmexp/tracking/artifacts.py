@@ -32,5 +32,6 @@ def fetch_run(uri: str, run_id: str, names: list[str], *, dest: str | None = Non
     present = {a.path for a in retry(client.list_artifacts, run_id)}
     dest = dest or tempfile.mkdtemp(prefix=f"atmexp-replay-{run_id[:8]}-")
     files = {n: Path(retry(client.download_artifacts, run_id, n, dest)) for n in names if n in present}
-    return RunSnapshot(run_id, run.info.status, dict(run.data.params), dict(run.data.metrics),
-                       dict(run.data.tags), files)
+    return RunSnapshot(
+        run_id, run.info.status, dict(run.data.params), dict(run.data.metrics), dict(run.data.tags), files
+    )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 from omegaconf import MISSING, OmegaConf
 
@@ -18,8 +17,8 @@ class TrackingConfig:
 
     uri: str = MISSING
     experiment: str = DEFAULT_EXPERIMENT
-    artifact_location: Optional[str] = None
-    run_name: Optional[str] = None
+    artifact_location: str | None = None
+    run_name: str | None = None
 
 
 def check(cfg, root) -> None:

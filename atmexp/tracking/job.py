@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from atmexp.tracking.provenance import provenance_tags
 from atmexp.tracking.run import RunRecorder, flatten
@@ -37,7 +38,9 @@ def open_job_run(
         raise ValueError("no tracking URI")
     client, exp_id = open_experiment(uri, experiment, artifact_location=artifact_location)
     if parent and parent.tracking_uri != uri:
-        log.warning("job tracks to %s, not to its sweep's store %s; it will not be a child run", uri, parent.tracking_uri)
+        log.warning(
+            "job tracks to %s, not to its sweep's store %s; it will not be a child run", uri, parent.tracking_uri
+        )
         parent = None
     all_tags = {**provenance_tags(root), **tags}
     rec = RunRecorder.start(

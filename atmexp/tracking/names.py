@@ -6,19 +6,19 @@ other keys (``solver.seed=1 embedding.seed=2``). In a sweep only the swept keys 
 names differ exactly where the jobs do. A sweep's parent is named after its experiment, or else
 after its swept overrides, and the time it started.
 
->>> job_run_name(["+experiment=fig14", "embedding.chain_strength=0.5", "embedding.seed=3"],
+>>> job_run_name(["experiment=fig14", "embedding.chain_strength=0.5", "embedding.seed=3"],
 ...              swept=["embedding.chain_strength", "embedding.seed"])
 'chain_strength=0.5 seed=3'
 >>> short_overrides(["solver.seed=1", "embedding.seed=2", "solver.num_reads=100"])
 'solver.seed=1 embedding.seed=2 num_reads=100'
->>> swept_keys(["solver.num_reads=100,200", "task.compare_targets=[a,b]", "+experiment=x"], {"embedding.seed": "range(3)"})
+>>> swept_keys(["solver.num_reads=100,200", "task.compare_targets=[a,b]", "experiment=x"], {"embedding.seed": "range(3)"})
 ['solver.num_reads', 'embedding.seed']
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from datetime import datetime
-from typing import Iterable, Sequence
 
 #: ``tracking.experiment`` when no experiment sets one (conf/schema); a sweep under it is named
 #: after its overrides.
@@ -87,7 +87,7 @@ def job_run_name(overrides: Sequence[str], *, swept: Sequence[str] = (), fallbac
 
 
 def experiment_override(overrides: Iterable[str]) -> str | None:
-    """The name given by ``+experiment=NAME``, if any."""
+    """The name given by ``experiment=NAME`` (or ``+experiment=NAME``), if any."""
     for o in overrides:
         key, value = _split(o)
         if key == "experiment" and value:
@@ -95,9 +95,10 @@ def experiment_override(overrides: Iterable[str]) -> str | None:
     return None
 
 
-def sweep_run_name(overrides: Sequence[str], *, swept: Sequence[str], experiment: str | None,
-                   started: datetime | None = None) -> str:
-    """A sweep parent's name: the experiment's (``+experiment=``, else a tracking experiment other
+def sweep_run_name(
+    overrides: Sequence[str], *, swept: Sequence[str], experiment: str | None, started: datetime | None = None
+) -> str:
+    """A sweep parent's name: the experiment's (``experiment=``, else a tracking experiment other
     than the default), else its swept overrides, then the start time."""
     when = (started or datetime.now()).strftime("%Y-%m-%d %H:%M:%S")
     what = experiment_override(overrides) or experiment

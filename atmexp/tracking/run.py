@@ -12,8 +12,9 @@ import math
 import tempfile
 import time
 import traceback
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterable, Mapping
+from typing import TYPE_CHECKING, Any
 
 from atmexp.tracking.store import retry
 
@@ -48,7 +49,7 @@ class RunRecorder:
         run_name: str | None = None,
         parent_run_id: str | None = None,
         tags: Mapping[str, str] | None = None,
-    ) -> "RunRecorder":
+    ) -> RunRecorder:
         all_tags = dict(tags or {})
         if parent_run_id:
             all_tags[PARENT_TAG] = parent_run_id
@@ -102,16 +103,27 @@ class RunRecorder:
     def log_json(self, obj: Any, name: str, artifact_path: str | None = None, *, compress: bool = False) -> None:
         self.log_bytes(json_bytes(obj, compress=compress), name, artifact_path)
 
-    def log_dataset(self, *, name: str, digest: str, source: Mapping[str, Any], context: str,
-                    profile: Mapping[str, Any] | None = None) -> None:
+    def log_dataset(
+        self,
+        *,
+        name: str,
+        digest: str,
+        source: Mapping[str, Any],
+        context: str,
+        profile: Mapping[str, Any] | None = None,
+    ) -> None:
         """Record an input of the run as an MLflow dataset (the runs table's Dataset column).
         ``digest`` is cut to MLflow's 36 characters; put a longer one in ``source``."""
         from mlflow.entities import Dataset, DatasetInput, InputTag
-
         from mlflow.exceptions import MlflowException
 
-        dataset = Dataset(name=name, digest=digest[:36], source_type="local", source=json.dumps(dict(source)),
-                          profile=json.dumps(dict(profile)) if profile else None)
+        dataset = Dataset(
+            name=name,
+            digest=digest[:36],
+            source_type="local",
+            source=json.dumps(dict(source)),
+            profile=json.dumps(dict(profile)) if profile else None,
+        )
         inputs = [DatasetInput(dataset, tags=[InputTag("mlflow.data.context", context)])]
         for attempt in range(5):
             try:

@@ -14,8 +14,9 @@ import logging
 import random
 import threading
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Iterator, TypeVar
+from typing import TYPE_CHECKING, TypeVar
 from urllib.parse import unquote, urlparse
 
 if TYPE_CHECKING:
@@ -95,7 +96,7 @@ def import_mlflow() -> None:
         import mlflow.utils.validation  # noqa: F401
 
 
-def client_for(uri: str) -> "MlflowClient":
+def client_for(uri: str) -> MlflowClient:
     """An MLflow client of the store ``uri`` (MLflow is imported on first use: about a second)."""
     import_mlflow()
     from mlflow.tracking import MlflowClient

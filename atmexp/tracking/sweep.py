@@ -118,8 +118,9 @@ def finished_child(ref: ParentRef, job_fingerprint: str):
 
     One filtered query per job: fetching every child instead made resuming a sweep quadratic
     (a 372-job sweep spent minutes per job just deciding to skip it)."""
-    runs = children(ref, where=f"tags.`{FINGERPRINT_TAG}` = '{job_fingerprint}' and attributes.status = 'FINISHED'",
-                    max_results=1)
+    runs = children(
+        ref, where=f"tags.`{FINGERPRINT_TAG}` = '{job_fingerprint}' and attributes.status = 'FINISHED'", max_results=1
+    )
     return runs[0] if runs else None
 
 
@@ -179,8 +180,13 @@ def latest_parent_runs(uri: str, experiments: list[str]) -> dict[str, ParentRun]
         exp = retry(client.get_experiment_by_name, name)
         if exp is None:
             continue
-        runs = retry(client.search_runs, [exp.experiment_id], filter_string="tags.`atmexp.role` = 'sweep'",
-                     order_by=["attributes.start_time DESC"], max_results=1)
+        runs = retry(
+            client.search_runs,
+            [exp.experiment_id],
+            filter_string="tags.`atmexp.role` = 'sweep'",
+            order_by=["attributes.start_time DESC"],
+            max_results=1,
+        )
         if runs:
             out[name] = ParentRun(uri, runs[0])
     return out

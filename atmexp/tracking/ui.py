@@ -25,13 +25,16 @@ def runs_urls(uri: str, base: str) -> list[tuple[str, str]]:
     from atmexp.tracking.store import retry
 
     client = MlflowClient(tracking_uri=uri)
-    return [(exp.name, f"{base.rstrip('/')}/#/experiments/{exp.experiment_id}/runs")
-            for exp in retry(client.search_experiments)]
+    return [
+        (exp.name, f"{base.rstrip('/')}/#/experiments/{exp.experiment_id}/runs")
+        for exp in retry(client.search_experiments)
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m atmexp.tracking.ui", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m atmexp.tracking.ui", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--backend-store-uri", required=True)
     ap.add_argument("--host", default="127.0.0.1")
     ap.add_argument("--port", type=int, default=5000)
@@ -47,7 +50,16 @@ def main(argv: list[str] | None = None) -> int:
         for name, url in runs_urls(args.backend_store_uri, base):
             print(f"  {name}: {url}", flush=True)
     mlflow = Path(sys.executable).with_name("mlflow")
-    cmd = [str(mlflow), "ui", "--backend-store-uri", args.backend_store_uri, "--host", args.host, "--port", str(args.port)]
+    cmd = [
+        str(mlflow),
+        "ui",
+        "--backend-store-uri",
+        args.backend_store_uri,
+        "--host",
+        args.host,
+        "--port",
+        str(args.port),
+    ]
     os.execv(cmd[0], cmd)
     return 0  # not reached
 

@@ -5,4 +5,3 @@
 defaults:
   - /schema.dataset.trajdata
 name: trajdata
-path: ???

@@ -1,11 +1,5 @@
 # A saved embedding: embedding.path=./embedding.json (atmexp's embedding.json, or {label: [qubits]}).
-# target: chimera_c12 (D-Wave 2X) | chimera_c16 (2000Q) | pegasus_p16 (Advantage) | zephyr_z15 (Advantage2)
-#         | solver_properties (a saved DWaveSampler().properties JSON in properties_file)
-# missing qubits: target_yield (share kept, drawn with target_seed) and/or faulty_qubits: [ids]
-# chain_strength: |J_F| (J_F = -chain_strength), in the units of chain_strength_mode:
-#   absolute | relative (to the largest embedded |coefficient|) | uniform_torque_compensation (prefactor)
-# chain_break: minimize_energy | majority_vote | discard
-# cache: reuse an embedding computed before for the same (QUBO structure, target, settings, seed)
+# target, missing qubits, chain_strength, chain_break and cache: as for every strategy, see minorminer.yaml.
 defaults:
   - /schema.embedding.fixed
 strategy: fixed

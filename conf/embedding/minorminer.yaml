@@ -1,4 +1,5 @@
 # minorminer heuristic embedding: `tries` seeded attempts (timeout_s each), fewest physical qubits kept.
+# The settings every embedding strategy shares (embedding=clique and embedding=fixed refer here):
 # target: chimera_c12 (D-Wave 2X) | chimera_c16 (2000Q) | pegasus_p16 (Advantage) | zephyr_z15 (Advantage2)
 #         | solver_properties (a saved DWaveSampler().properties JSON in properties_file)
 # missing qubits: target_yield (share kept, drawn with target_seed) and/or faulty_qubits: [ids]

@@ -5,11 +5,11 @@
 # on Chimera C16 (best of 5 embeddings), Pegasus P16 and Zephyr Z15; the emulator's p and T99 at
 # 10^4 reads on C16. Penalty weights: each encoding's certified (proven-valid) smallest weights, so
 # that p is measured against a proven optimum in every encoding.
-#   atmexp -m +experiment=encodings_compare
+#   atmexp -m experiment=encodings_compare
 defaults:
   - override /solver: qpu_emulator
   - override /penalty: certified
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 task:
   compare_targets: [chimera_c16, pegasus_p16, zephyr_z15]
@@ -38,8 +38,6 @@ aggregate:
     baseline: one_hot                  # physical qubits are also given as a ratio to this encoding
     large_flights: 5                   # *_large columns: the instances of at least this many flights
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,28)

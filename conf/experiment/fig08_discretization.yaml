@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 8: minimum total delay vs Δ_d for several d_max on an I_18 instance near the study's
 # 19 flights / 47 conflicts (top), and d0_max of every non-trivial I_18 instance (bottom), exact.
-#   atmexp -m +experiment=fig08_discretization
+#   atmexp -m experiment=fig08_discretization
 defaults:
   - override /task: discretization
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -18,8 +18,6 @@ aggregate:
   group_by: [task.parts]
   figure: fig08_discretization
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       task.parts: "[grid],[d0max]"

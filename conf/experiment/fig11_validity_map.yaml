@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 11: validity maps of (λ_encoding, λ_conflict) for the small I_18 instances (up to 7 flights
 # and 9 conflicts, as the study), Δ_d = 3, 6, 9, d_max = 18; box shape and threshold multiples.
-#   atmexp -m +experiment=fig11_validity_map
+#   atmexp -m experiment=fig11_validity_map
 defaults:
   - override /task: validity_map
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -22,8 +22,6 @@ aggregate:
   options:
     panels: 16
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,15)

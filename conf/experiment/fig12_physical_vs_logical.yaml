@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 12: physical vs logical qubits of the I_18 QUBOs embedded on the D-Wave 2000Q (C16),
 # best of 5 minorminer embeddings, Δ_d = 3, 6, 9.
-#   atmexp -m +experiment=fig12_physical_vs_logical
+#   atmexp -m experiment=fig12_physical_vs_logical
 defaults:
   - override /task: embed
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -20,8 +20,6 @@ aggregate:
   metrics: [logical_qubits, physical_qubits, max_chain_length]
   figure: fig12_physical_vs_logical
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,30)

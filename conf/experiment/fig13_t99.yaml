@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 13: median T99 vs N_f and N_c per Δ_d on the QPU emulator, emulating the D-Wave 2X (C12)
 # and 2000Q (C16): 10^4 reads, λ = 1, J_F = -1 absolute, 5 embeddings, minimize-energy chain breaks.
-#   atmexp -m +experiment=fig13_t99
+#   atmexp -m experiment=fig13_t99
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -23,8 +23,6 @@ aggregate:
   metrics: [success_probability, t99_us, c_max]
   figure: fig13_t99
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,25)

@@ -2,10 +2,10 @@
 # Fig. 14: success probability vs the chain coupling J_F (in units of the largest embedded
 # coefficient, J_F = -chain_strength) for an instance near N_f = 5, N_c = 5, Δ_d = 6, on the
 # emulated 2000Q; the maximum over 5 embeddings per J_F.
-#   atmexp -m +experiment=fig14_jf_sweep
+#   atmexp -m experiment=fig14_jf_sweep
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -26,8 +26,6 @@ aggregate:
   metrics: [success_probability, success_probability_unrepaired, chain_break_fraction, intact_fraction, c_max]
   figure: fig14_jf_sweep
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       embedding.chain_strength: 0.125,0.25,0.375,0.5,0.625,0.75,0.875,1.0,1.125,1.25

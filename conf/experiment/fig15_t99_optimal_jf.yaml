@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 15: median T99 with the instance's optimal J_F (best of a relative J_F sweep) against the
 # fixed J_F = -1 in absolute units, on the emulated 2000Q, per Δ_d.
-#   atmexp -m +experiment=fig15_t99_optimal_jf
+#   atmexp -m experiment=fig15_t99_optimal_jf
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -21,8 +21,6 @@ aggregate:
   metrics: [success_probability, t99_us]
   figure: fig15_t99_optimal_jf
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,22)

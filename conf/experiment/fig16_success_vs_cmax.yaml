@@ -1,10 +1,10 @@
 # @package _global_
 # Fig. 16: success probability at the instance's optimal J_F against C_max of the embedded Ising
 # model, for the embeddable I_18 instances on the emulated 2000Q (precision limit ~ 1/30).
-#   atmexp -m +experiment=fig16_success_vs_cmax
+#   atmexp -m experiment=fig16_success_vs_cmax
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -22,8 +22,6 @@ aggregate:
   metrics: [success_probability, success_probability_unrepaired, c_max]
   figure: fig16_success_vs_cmax
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,25)

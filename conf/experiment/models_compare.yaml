@@ -5,11 +5,11 @@
 # exact optimum total delay (departure delays plus manoeuvre and path-change time) or that the grid
 # has none; logical qubits, ancillas, couplers and C_max; physical qubits on Chimera C16 and
 # Pegasus P16; the emulator's p at 10^4 reads on C16. One-hot, certified weights.
-#   atmexp -m +experiment=models_compare
+#   atmexp -m experiment=models_compare
 defaults:
   - override /solver: qpu_emulator
   - override /penalty: certified
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 task:
   compare_targets: [chimera_c16, pegasus_p16]
@@ -38,8 +38,6 @@ aggregate:
     targets: ${task.compare_targets}
     baseline: departure_delay
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,25)

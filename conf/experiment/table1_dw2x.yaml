@@ -1,10 +1,10 @@
 # @package _global_
 # Table I: the largest instances embeddable on the D-Wave 2X (Chimera C12) per Δ_d, near the study's sizes;
 # average physical qubits over 5 minorminer embeddings, beside the study's numbers.
-#   atmexp -m +experiment=table1_dw2x
+#   atmexp -m experiment=table1_dw2x
 defaults:
   - override /task: embed
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -20,8 +20,6 @@ aggregate:
   metrics: [logical_qubits, physical_qubits, physical_qubits_mean]
   figure: table1_dw2x
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       discretization.delay_step: 3,6,9

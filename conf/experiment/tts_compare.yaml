@@ -6,10 +6,10 @@
 # PT-ICM, each at its config group's defaults. Per run: TTS99 in wall-clock seconds and in sweeps
 # with bootstrap intervals; the parent's figure shows the median with 35/65 % bands vs N_f per
 # solver and the fitted growth rate per solver.
-#   atmexp -m +experiment=tts_compare
+#   atmexp -m experiment=tts_compare
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
 
 instance:
   max_delay: 18
@@ -27,8 +27,6 @@ aggregate:
   metrics: [success_probability, t99_us, tts99_wall_s, tts99_sweeps, time_per_read_us, sweeps_per_read]
   figure: tts_compare
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       instance.rank: range(0,25)

@@ -4,12 +4,12 @@
 # (units of the largest embedded coefficient) for one embedding (embedding.seed) and maximises p.
 # The best trial goes to the parent run (optuna_best.json, best_success_probability,
 # best_chain_strength); the study to the Optuna storage (outputs/optuna.db beside outputs/mlflow.db).
-#   atmexp -m +experiment=tune_chain_strength
-#   atmexp -m +experiment=tune_chain_strength 'penalty.conflict=interval(0.5,4)'    # λ_conflict too
-#   atmexp -m +experiment=tune_chain_strength hydra.sweeper.objective=t99_us hydra.sweeper.direction=minimize
+#   atmexp -m experiment=tune_chain_strength
+#   atmexp -m experiment=tune_chain_strength 'penalty.conflict=interval(0.5,4)'    # λ_conflict too
+#   atmexp -m experiment=tune_chain_strength hydra.sweeper.objective=t99_us hydra.sweeper.direction=minimize
 defaults:
   - override /solver: qpu_emulator
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: atmexp_joblib
   - override /hydra/sweeper: optuna
 
 instance:
@@ -31,8 +31,6 @@ aggregate:
   metrics: [success_probability, success_probability_unrepaired, chain_break_fraction, intact_fraction, c_max]
   figure: fig14_jf_sweep
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     objective: success_probability
     direction: maximize

@@ -3,4 +3,3 @@
 defaults:
   - /schema.instance.file
 kind: file
-path: ???

@@ -6,8 +6,3 @@
 defaults:
   - /schema.model.exclusive_avoidance
 name: exclusive_avoidance
-offset_nm: 30.0
-angle_deg: 30.0
-speed: trajectories
-speed_kt: 480.0
-consistency_weight: 1.0

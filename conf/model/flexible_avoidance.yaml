@@ -6,9 +6,3 @@
 defaults:
   - /schema.model.flexible_avoidance
 name: flexible_avoidance
-offset_nm: 30.0
-angle_deg: 30.0
-speed: trajectories
-speed_kt: 480.0
-both_may_move: false
-consistency_weight: 1.0

@@ -5,6 +5,3 @@
 defaults:
   - /schema.model.global_lateral
 name: global_lateral
-thetas_nm: [-60.0, 0.0, 60.0]
-speed: profile
-consistency_weight: 1.0

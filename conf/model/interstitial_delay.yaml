@@ -4,5 +4,3 @@
 defaults:
   - /schema.model.interstitial_delay
 name: interstitial_delay
-max_interstitial: null
-consistency_weight: 1.0

@@ -3,7 +3,7 @@
 # (noise_h_sigma, noise_j_sigma ~ 1/30, the 2000Q's precision), anneals with chain-aware cluster
 # moves and reports QPU-like timing. Every run is tagged device_kind=simulated.
 # Its settings (noise_refresh, reads_per_programming, sweeps_per_us, beta_range, batch_size, ...) and
-# their defaults have one source, EmulatorSettings in atmexp/solvers/emulator.py; list them with
+# their defaults have one source, EmulatorSettings in atmexp/solvers/emulator/settings.py; list them with
 #   atmexp solver=qpu_emulator --cfg job
 defaults:
   - /schema.solver.qpu_emulator

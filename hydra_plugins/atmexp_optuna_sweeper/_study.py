@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import logging
 import math
-from datetime import datetime, timezone
+from collections.abc import Mapping
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import optuna
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -34,8 +35,9 @@ def search_space(overrides: list[str], *, config_loader=None) -> tuple[dict[str,
             entries[key] = o.input_line
         elif o.is_interval_sweep():
             ints = isinstance(value.start, int) and isinstance(value.end, int)
-            entries[key] = (IntDistribution if ints else FloatDistribution)(value.start, value.end,
-                                                                             log="log" in value.tags)
+            entries[key] = (IntDistribution if ints else FloatDistribution)(
+                value.start, value.end, log="log" in value.tags
+            )
         else:  # choice(...), range(...), glob(...): their values, unordered
             entries[key] = CategoricalDistribution(list(o.sweep_iterator(transformer=Transformer.encode)))
     space = {k: v for k, v in entries.items() if isinstance(v, BaseDistribution)}
@@ -56,8 +58,11 @@ def trial_value(ret: JobReturn, objective: str) -> float | None:
     out = ret.return_value
     if isinstance(out, Mapping):
         if objective not in out:
-            log.warning("the job returned no %r (hydra.sweeper.objective); it returned: %s", objective,
-                        ", ".join(sorted(out)) or "nothing")
+            log.warning(
+                "the job returned no %r (hydra.sweeper.objective); it returned: %s",
+                objective,
+                ", ".join(sorted(out)) or "nothing",
+            )
         out = out.get(objective)
     try:
         value = float(out)
@@ -87,23 +92,37 @@ def default_study_name(config: DictConfig, **settings: Any) -> str:
     return f"{OmegaConf.select(config, 'tracking.experiment', default='atmexp')}-{fp[:12]}"
 
 
-def run_study(launcher, config: DictConfig, *, config_loader, overrides: list[str], objective: str, direction: str,
-              n_trials: int, n_jobs: int, seed: int, n_startup_trials: int, study_name: str | None,
-              storage: str | None) -> list:
+def run_study(
+    launcher,
+    config: DictConfig,
+    *,
+    config_loader,
+    overrides: list[str],
+    objective: str,
+    direction: str,
+    n_trials: int,
+    n_jobs: int,
+    seed: int,
+    n_startup_trials: int,
+    study_name: str | None,
+    storage: str | None,
+) -> list:
     sweep_dir = Path(config.hydra.sweep.dir)
     sweep_dir.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(config, sweep_dir / "multirun.yaml")
     space, fixed = search_space(overrides, config_loader=config_loader)
     if not space:
         raise UserError(f"hydra.sweeper.params has no search space; give a key one of: {SPACES}")
-    name = study_name or default_study_name(config, objective=objective, direction=direction, seed=seed,
-                                            n_startup_trials=n_startup_trials)
+    name = study_name or default_study_name(
+        config, objective=objective, direction=direction, seed=seed, n_startup_trials=n_startup_trials
+    )
     if config.get("force", False):  # like the parent run: a forced sweep starts afresh
-        name += datetime.now(timezone.utc).strftime("-%Y%m%dT%H%M%S")
+        name += datetime.now(UTC).strftime("-%Y%m%dT%H%M%S")
     storage = storage or default_storage(config)
     sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=n_startup_trials)
-    study = optuna.create_study(storage=storage, study_name=name, direction=direction, sampler=sampler,
-                                load_if_exists=True)
+    study = optuna.create_study(
+        storage=storage, study_name=name, direction=direction, sampler=sampler, load_if_exists=True
+    )
     todo = n_trials - len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
     log.info("Optuna study %r: %d trial(s) to run of %d, %s %s", name, max(todo, 0), n_trials, direction, objective)
     returns = []
@@ -130,8 +149,13 @@ def _short(keys: list[str]) -> dict[str, str]:
 
 
 def _row(trial: optuna.trial.FrozenTrial) -> dict:
-    return {"number": trial.number, "state": trial.state.name, "value": trial.value, "params": trial.params,
-            "hydra_job_num": trial.user_attrs.get("hydra_job_num")}
+    return {
+        "number": trial.number,
+        "state": trial.state.name,
+        "value": trial.value,
+        "params": trial.params,
+        "hydra_job_num": trial.user_attrs.get("hydra_job_num"),
+    }
 
 
 def publish(study: optuna.Study, config: DictConfig, *, objective: str, storage: str, final: bool) -> None:
@@ -149,23 +173,40 @@ def publish(study: optuna.Study, config: DictConfig, *, objective: str, storage:
     if final and best is None:
         log.error("Optuna study %r: no trial COMPLETE of %d", study.study_name, len(trials))
     elif final:
-        log.info("Optuna best %s = %.6g at %s (trial %d; %d of %d trials COMPLETE)", objective, best.value,
-                 " ".join(_override(k, v) for k, v in best.params.items()), best.number, len(done), len(trials))
+        log.info(
+            "Optuna best %s = %.6g at %s (trial %d; %d of %d trials COMPLETE)",
+            objective,
+            best.value,
+            " ".join(_override(k, v) for k, v in best.params.items()),
+            best.number,
+            len(done),
+            len(trials),
+        )
     ref = read_parent_ref(Path(config.hydra.sweep.dir))
     if ref is None:  # no atmexp sweep callback: the study and the log are all there is
         return
     rec = RunRecorder(MlflowClient(ref.tracking_uri), ref.run_id)
     if best is not None:
         metrics = {f"best_{objective}": best.value}
-        metrics.update({f"best_{s}": best.params[k] for k, s in _short(list(best.params)).items()
-                        if isinstance(best.params[k], (int, float)) and not isinstance(best.params[k], bool)})
+        metrics.update(
+            {
+                f"best_{s}": best.params[k]
+                for k, s in _short(list(best.params)).items()
+                if isinstance(best.params[k], (int, float)) and not isinstance(best.params[k], bool)
+            }
+        )
         ran = sum(t.state.is_finished() for t in trials)
         rec.log_metrics({k: finite_or_nan(float(v)) for k, v in metrics.items()}, step=ran)
     if not final:
         return
-    summary = {"study_name": study.study_name, "storage": make_url(storage).render_as_string(hide_password=True),
-               "direction": study.direction.name.lower(), "objective": objective, "best": None,
-               "trials": [_row(t) for t in trials]}
+    summary = {
+        "study_name": study.study_name,
+        "storage": make_url(storage).render_as_string(hide_password=True),
+        "direction": study.direction.name.lower(),
+        "objective": objective,
+        "best": None,
+        "trials": [_row(t) for t in trials],
+    }
     if best is not None:
         job = best.user_attrs.get("hydra_job_num")
         runs = children(ref, where=f"tags.`hydra_job_num` = '{job}'", max_results=1)

@@ -13,7 +13,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Dict, List, Optional, Union
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from hydra.core.plugins import Plugins
@@ -49,12 +49,12 @@ class OptunaSweeperConf:
     objective: str = "success_probability"
     direction: Direction = Direction.maximize
     n_trials: int = 20
-    n_jobs: Optional[int] = None
+    n_jobs: int | None = None
     seed: int = 0
     n_startup_trials: int = 10
-    study_name: Optional[str] = None
-    storage: Optional[str] = None
-    params: Dict[str, str] = field(default_factory=dict)
+    study_name: str | None = None
+    storage: str | None = None
+    params: dict[str, str] = field(default_factory=dict)
 
 
 ConfigStore.instance().store(group="hydra/sweeper", name="optuna", node=OptunaSweeperConf, provider="atmexp")
@@ -69,27 +69,48 @@ def _fail(key: str, value: Any, allowed: str) -> None:
 class OptunaSweeper(Sweeper):
     """The plugin Hydra instantiates from :class:`OptunaSweeperConf` (options documented there)."""
 
-    def __init__(self, *, objective: str, direction: Union[Direction, str], n_trials: int, n_jobs: Optional[int],
-                 seed: int, n_startup_trials: int, study_name: Optional[str], storage: Optional[str],
-                 params: Optional[Dict[str, str]]) -> None:
+    def __init__(
+        self,
+        *,
+        objective: str,
+        direction: Direction | str,
+        n_trials: int,
+        n_jobs: int | None,
+        seed: int,
+        n_startup_trials: int,
+        study_name: str | None,
+        storage: str | None,
+        params: dict[str, str] | None,
+    ) -> None:
         direction = getattr(direction, "name", direction)
         if direction not in Direction.__members__:
             _fail("direction", direction, ", ".join(Direction.__members__))
-        for key, value, least in (("n_trials", n_trials, 1), ("n_jobs", 1 if n_jobs is None else n_jobs, 1),
-                                  ("n_startup_trials", n_startup_trials, 0)):
+        for key, value, least in (
+            ("n_trials", n_trials, 1),
+            ("n_jobs", 1 if n_jobs is None else n_jobs, 1),
+            ("n_startup_trials", n_startup_trials, 0),
+        ):
             if value < least:
                 _fail(key, value, f"integers >= {least}")
-        self.settings = dict(objective=objective, direction=direction, n_trials=n_trials, seed=seed,
-                             n_startup_trials=n_startup_trials, study_name=study_name, storage=storage)
+        self.settings = dict(
+            objective=objective,
+            direction=direction,
+            n_trials=n_trials,
+            seed=seed,
+            n_startup_trials=n_startup_trials,
+            study_name=study_name,
+            storage=storage,
+        )
         self.n_jobs = n_jobs
         self.params = {str(k): str(v) for k, v in (params or {}).items()}
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig) -> None:
         self.config, self.config_loader = config, hydra_context.config_loader
         self.launcher = Plugins.instance().instantiate_launcher(
-            hydra_context=hydra_context, task_function=task_function, config=config)
+            hydra_context=hydra_context, task_function=task_function, config=config
+        )
 
-    def sweep(self, arguments: List[str]) -> Any:
+    def sweep(self, arguments: list[str]) -> Any:
         from atmexp.errors import UserError
 
         from ._study import run_study
@@ -99,8 +120,14 @@ class OptunaSweeper(Sweeper):
             n_jobs = os.cpu_count() or 1
         overrides = [f"{k}={v}" for k, v in self.params.items()] + list(arguments)
         try:
-            return run_study(self.launcher, self.config, config_loader=self.config_loader, overrides=overrides,
-                             n_jobs=n_jobs, **self.settings)
+            return run_study(
+                self.launcher,
+                self.config,
+                config_loader=self.config_loader,
+                overrides=overrides,
+                n_jobs=n_jobs,
+                **self.settings,
+            )
         except UserError as exc:  # like atmexp's own config errors: one line, exit code 2
             print(f"atmexp: error: {exc}", file=sys.stderr)
             sys.exit(2)

@@ -13,7 +13,7 @@ Adding a strategy is one module in this package (a :class:`Strategy` subclass re
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import ClassVar, Optional
+from typing import ClassVar
 
 import networkx as nx
 
@@ -22,12 +22,13 @@ from atmexp.embedding.chain_breaks import CHAIN_BREAKS
 from atmexp.embedding.chains import CHAIN_STRENGTH_MODES
 from atmexp.embedding.minor import Embedding
 from atmexp.embedding.targets import TARGET_NAMES, Target
-from atmexp.errors import UserError
+from atmexp.errors import UserError, check_choice
 from atmexp.fingerprint import fingerprint
 from atmexp.registry import Registry
 
-EMBEDDING_STRATEGIES = Registry("embedding strategy", key="embedding.strategy",
-                                packages=("atmexp.embedding.strategies",))
+EMBEDDING_STRATEGIES = Registry(
+    "embedding strategy", key="embedding.strategy", packages=("atmexp.embedding.strategies",)
+)
 
 
 @dataclass
@@ -51,11 +52,11 @@ class EmbeddingConfig:
     tries: int = 5
     timeout_s: float = 60.0
     seed: int = 0
-    path: Optional[str] = None
-    target_yield: Optional[float] = None
+    path: str | None = None
+    target_yield: float | None = None
     faulty_qubits: list[int] = field(default_factory=list)
     target_seed: int = 0
-    properties_file: Optional[str] = None
+    properties_file: str | None = None
     chain_strength: float = 1.0
     chain_strength_mode: str = "absolute"
     chain_break: str = "minimize_energy"
@@ -73,8 +74,7 @@ class Strategy:
     @classmethod
     def check(cls, cfg, root) -> None:
         """Rules shared by every strategy; subclasses add their own."""
-        if cfg.target not in TARGET_NAMES:
-            raise UserError(f"embedding.target={cfg.target!r} is not allowed; allowed values: {', '.join(TARGET_NAMES)}")
+        check_choice("embedding.target", cfg.target, TARGET_NAMES)
         CHAIN_STRENGTH_MODES.check(cfg.chain_strength_mode)
         CHAIN_BREAKS.check(cfg.chain_break)
         if cfg.tries < 1:
@@ -101,13 +101,15 @@ class Strategy:
         raise NotImplementedError
 
 
-def embed(source: nx.Graph, target: Target, cfg, *, cache: DiskCache | None = None,
-          progress: bool = False) -> tuple[Embedding, bool]:
+def embed(
+    source: nx.Graph, target: Target, cfg, *, cache: DiskCache | None = None, progress: bool = False
+) -> tuple[Embedding, bool]:
     """(embedding, cache hit) of ``source`` on ``target`` with the strategy ``cfg.strategy``."""
     strategy = EMBEDDING_STRATEGIES.get(cfg.strategy)
     if cache is None or not strategy.cached:
         return strategy.find(source, target, cfg=cfg, progress=progress), False
-    structure = fingerprint({"nodes": sorted(map(str, source.nodes)),
-                             "edges": sorted(sorted(map(str, e)) for e in source.edges)})
+    structure = fingerprint(
+        {"nodes": sorted(map(str, source.nodes)), "edges": sorted(sorted(map(str, e)) for e in source.edges)}
+    )
     key = {"structure": structure, "target": target.fingerprint, "strategy": cfg.strategy, **strategy.settings(cfg)}
     return cache.get_or_compute("embedding", key, lambda: strategy.find(source, target, cfg=cfg, progress=progress))

@@ -24,5 +24,6 @@ class Clique(Strategy):
         size = sum(len(c) for c in emb.values()) if ok else 0
         longest = max((len(c) for c in emb.values()), default=0) if ok else 0
         chains = {str(k): tuple(int(q) for q in v) for k, v in emb.items()} if ok else {}
-        return Embedding("ok" if ok else "failed", target.name, "clique", chains,
-                         (EmbeddingTry(0, ok, size, longest, elapsed),))
+        return Embedding(
+            "ok" if ok else "failed", target.name, "clique", chains, (EmbeddingTry(0, ok, size, longest, elapsed),)
+        )

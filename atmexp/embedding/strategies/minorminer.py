@@ -15,5 +15,12 @@ class Minorminer(Strategy):
 
     @classmethod
     def find(cls, source, target, *, cfg, progress):
-        return find_embedding(source, target.graph, target_name=target.name, tries=cfg.tries,
-                              timeout_s=cfg.timeout_s, seed=cfg.seed, progress=progress)
+        return find_embedding(
+            source,
+            target.graph,
+            target_name=target.name,
+            tries=cfg.tries,
+            timeout_s=cfg.timeout_s,
+            seed=cfg.seed,
+            progress=progress,
+        )

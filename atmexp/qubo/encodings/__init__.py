@@ -1,4 +1,4 @@
-r"""How one flight's delay index a ∈ {0, …, N_d} is written in qubits (MODEL.md §8): the interface.
+r"""How one flight's delay index a ∈ {0, …, N_d} is written in qubits (docs/model.md §8): the interface.
 
 An :class:`Encoding` says, for flight i,
 
@@ -23,7 +23,7 @@ Because both indicators are linear, the conflict term of conflict k between flig
 
 is a sum of products of two linear forms, hence quadratic, in every encoding (F_k(l) is an interval
 of indices, :meth:`~atmexp.qubo.grid.DelayGrid.forbidden_band`). On valid states it counts whether
-conflict k is real, exactly as the one-hot f_conflict of MODEL.md §4 does.
+conflict k is real, exactly as the one-hot f_conflict of docs/model.md §4 does.
 :meth:`Encoding.terms` builds f_delay, f_encoding and f_conflict from these pieces (unit weights,
 so that f = λ_delay f_delay + λ_encoding f_encoding + λ_conflict f_conflict is linear in the
 weights); the QUBO builder, the exact solvers, validity maps and decoding use nothing else.
@@ -36,8 +36,9 @@ Options are registered in :data:`ENCODINGS` by the modules of this package (``en
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar, Iterable, Mapping
+from typing import ClassVar
 
 import numpy as np
 
@@ -163,15 +164,15 @@ class Encoding:
 
     # ------------------------------------------------------------------ validity of the weights
 
-    def certifies(self, weights, optimum_energy: float, instance: Instance, grid: DelayGrid,
-                  delta_t: int) -> bool:
+    def certifies(self, weights, optimum_energy: float, instance: Instance, grid: DelayGrid, delta_t: int) -> bool:
         """The encoding's sufficient test that (λ_encoding, λ_conflict) are valid, given E* = λ_delay
         f_delay(d*) (module docstring of each encoding). Default: every infeasible state has
         f_encoding ≥ 1 or f_conflict ≥ 1 and no negative part, so λ_e, λ_c > E* suffices."""
         return weights.encoding > optimum_energy and weights.conflict > optimum_energy
 
-    def certified(self, optimum_energy: float, margin_energy: float, instance: Instance, grid: DelayGrid,
-                  delta_t: int) -> tuple[float, float]:
+    def certified(
+        self, optimum_energy: float, margin_energy: float, instance: Instance, grid: DelayGrid, delta_t: int
+    ) -> tuple[float, float]:
         """The smallest (λ_encoding, λ_conflict) :meth:`certifies` accepts, plus ``margin_energy``."""
         lam = optimum_energy + margin_energy
         return lam, lam
@@ -211,14 +212,16 @@ class Encoding:
             for (u, v), c in pen.quadratic.items():
                 encoding.add_quadratic(u, v, w * c)
             encoding.offset += w * pen.offset
-        for (i, j), (lo, hi), w in zip(instance.conflicts, instance.forbidden_differences(delta_t),
-                                       instance.constraint_weights):
+        for (i, j), (lo, hi), w in zip(
+            instance.conflicts, instance.forbidden_differences(delta_t), instance.constraint_weights
+        ):
             for l in range(nd + 1):
                 band = grid.forbidden_band(l, lo, hi)
                 if band is not None:
                     f = self.band(i, l, l, nd)
-                    conflict.add_product(f if w == 1 else {v: w * c for v, c in f.items()},
-                                         self.band(j, band[0], band[1], nd))
+                    conflict.add_product(
+                        f if w == 1 else {v: w * c for v, c in f.items()}, self.band(j, band[0], band[1], nd)
+                    )
         known = set(bits)
         used = {v for part in (delay, encoding, conflict) for v in part.variables()} - known
         products = tuple(self.products(used, nd))
@@ -241,8 +244,9 @@ def conflict_degrees(instance: Instance, grid: DelayGrid, delta_t: int) -> dict[
     each counted with its weight w_k (:attr:`~atmexp.instances.Instance.constraint_weights`, 1 for
     every conflict of a plain instance)."""
     deg = {f: 0 for f in instance.flights}
-    for (i, j), (lo, hi), w in zip(instance.conflicts, instance.forbidden_differences(delta_t),
-                                   instance.constraint_weights):
+    for (i, j), (lo, hi), w in zip(
+        instance.conflicts, instance.forbidden_differences(delta_t), instance.constraint_weights
+    ):
         if any(grid.forbidden_band(l, lo, hi) is not None for l in range(grid.num_steps + 1)):
             deg[i] += 1 if w == 1 else w  # ints for plain instances (exact certified weights)
             deg[j] += 1 if w == 1 else w

@@ -1,4 +1,4 @@
-r"""One-hot: the study's encoding (MODEL.md §4). N_d + 1 bits x_{i,l} ("d[i,l]" in the paper).
+r"""One-hot: the study's encoding (docs/model.md §4). N_d + 1 bits x_{i,l} ("d[i,l]" in the paper).
 
 .. math::
 

@@ -15,7 +15,8 @@ header: |
   Usage:
     atmexp [group=option ...] [key=value ...]        one run (the default: task=pipeline)
     atmexp -m key=a,b other=c,d [hydra/launcher=joblib]   a sweep: one MLflow parent run, a child per job
-    atmexp -m +experiment=NAME                       one of the study's figures or tables (below)
+    atmexp -m experiment=NAME                        one of the study's figures or tables (below;
+                                                     the older +experiment=NAME works too)
     atmexp task=NAME                                 another task (the task group below), e.g.
                                                      task=replay task.run_id=<run id>
     atmexp --cfg job [overrides]                     print the composed config and stop

@@ -8,23 +8,26 @@
 A strategy is a function ``(instance, grid=, encoding=, configured=, cfg=, cache=) → (weights,
 notes)`` registered in :data:`PENALTY_STRATEGIES`; ``notes`` are tags saying what decided the
 weights. Adding one is one module in this package and one YAML file ``conf/penalty/<name>.yaml``.
+
+The package sits above :mod:`atmexp.exact` (two strategies solve exactly) and below the models and
+tasks that use the weights.
 """
 
 from __future__ import annotations
 
 from dataclasses import MISSING as MISSING_FIELD
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
-from atmexp.errors import UserError
-from atmexp.qubo.model import DELAY_SCALES
+from atmexp.errors import UserError, check_choice
+from atmexp.qubo.model import DELAY_SCALES, PenaltyWeights
 from atmexp.registry import Registry
 
-PENALTY_STRATEGIES = Registry("penalty strategy", key="penalty.strategy", packages=("atmexp.qubo.penalties",))
+PENALTY_STRATEGIES = Registry("penalty strategy", key="penalty.strategy", packages=("atmexp.penalties",))
 
 
 @dataclass
 class PenaltyConfig:
-    """f = λ_delay·f_delay + λ_encoding·f_encoding + λ_conflict·f_conflict (MODEL.md §4).
+    """f = λ_delay·f_delay + λ_encoding·f_encoding + λ_conflict·f_conflict (docs/model.md §4).
 
     ``strategy``: unit (``encoding``/``conflict`` as given) | certified (smallest weights the
     encoding's sufficient bound proves valid, plus ``margin`` of one delay step's energy) | from_map
@@ -44,8 +47,7 @@ class PenaltyConfig:
 
 def check(cfg, root) -> None:
     """Weights > 0, a known delay scale, and strictly increasing map λs."""
-    if cfg.delay_scale not in DELAY_SCALES:
-        raise UserError(f"penalty.delay_scale={cfg.delay_scale!r} is not allowed; allowed values: {', '.join(DELAY_SCALES)}")
+    check_choice("penalty.delay_scale", cfg.delay_scale, DELAY_SCALES)
     for key in ("encoding", "conflict", "delay", "margin"):
         if not cfg[key] > 0:
             raise UserError(f"penalty.{key}={cfg[key]} must be > 0")
@@ -57,14 +59,15 @@ def check(cfg, root) -> None:
 def resolve_weights(instance, *, grid, encoding, cfg, cache=None):
     """(weights to use, what decided them) for the strategy ``cfg.strategy``. Keys ``cfg`` lacks (a
     run recorded before they existed, replayed) take :class:`PenaltyConfig`'s defaults."""
-    from dataclasses import fields
-
-    from atmexp.qubo.model import PenaltyWeights
-
     if not isinstance(cfg, PenaltyConfig):
-        cfg = PenaltyConfig(**{f.name: getattr(cfg, f.name, f.default if f.default is not MISSING_FIELD
-                                               else f.default_factory()) for f in fields(PenaltyConfig)})
-    configured = PenaltyWeights(encoding=cfg.encoding, conflict=cfg.conflict, delay=cfg.delay,
-                                delay_scale=cfg.delay_scale)
+        cfg = PenaltyConfig(
+            **{
+                f.name: getattr(cfg, f.name, f.default if f.default is not MISSING_FIELD else f.default_factory())
+                for f in fields(PenaltyConfig)
+            }
+        )
+    configured = PenaltyWeights(
+        encoding=cfg.encoding, conflict=cfg.conflict, delay=cfg.delay, delay_scale=cfg.delay_scale
+    )
     strategy = PENALTY_STRATEGIES.get(cfg.strategy)
     return strategy(instance, grid=grid, encoding=encoding, configured=configured, cfg=cfg, cache=cache)

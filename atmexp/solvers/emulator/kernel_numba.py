@@ -59,14 +59,16 @@ the reads of a batch, so LLVM makes SIMD code of it, which needs every step vect
 No ``fastmath``: the arithmetic is IEEE float32 lane by lane, so results do not depend on the
 vector width, and the fused multiply-adds (IEEE's fusedMultiplyAdd, one rounding) not on whether
 the CPU has an FMA instruction. The initial fields' Box–Muller gives the C library's log, cos and
-sin results, as before, by vectorised polynomials and a rounding test (:mod:`atmexp.solvers._gaussian`).
+sin results bit for bit, by vectorised polynomials and a rounding test
+(:mod:`atmexp.solvers.emulator.gaussian`).
 """
 
 from __future__ import annotations
 
-from atmexp.solvers._gaussian import field_pair, field_pair_libm
-from atmexp._numba import fma32, interleaved, numba
 import numpy as np
+
+from atmexp._numba import fma32, interleaved, numba
+from atmexp.solvers.emulator.gaussian import field_pair, field_pair_libm
 
 LOG2E = 1.4426950408889634
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -91,8 +93,8 @@ def coupler_errors(key, programming, sigma, E):
     for e in range(0, E, 2):
         x, a = _splitmix64(x)
         x, b = _splitmix64(x)
-        u1 = (np.float64(a >> np.uint64(11)) + 1.0) * 2.0 ** -53
-        u2 = np.float64(b >> np.uint64(11)) * 2.0 ** -53
+        u1 = (np.float64(a >> np.uint64(11)) + 1.0) * 2.0**-53
+        u2 = np.float64(b >> np.uint64(11)) * 2.0**-53
         rad = sigma * np.sqrt(-2.0 * np.log(u1))
         out[e] = np.float32(rad * np.cos(2.0 * np.pi * u2))
         if e + 1 < E:
@@ -128,7 +130,7 @@ def start_batch(key, first_read, S, H, lo, hi, h, sigma_h, fixed_h, s0, s1, s2, 
     """Seed the generators of lanes lo … hi − 1 as those of reads first_read …
     first_read + hi − lo − 1, draw their initial spins into ``S[:n]`` (row n zeros) and their
     fields h + δh into ``H`` (n × lanes); with ``fixed_h`` (one realisation for the whole call)
-    ``H`` is left as given. Each read draws its spins, then its fields (:mod:`._gaussian`), in
+    ``H`` is left as given. Each read draws its spins, then its fields (:mod:`.gaussian`), in
     qubit order; the loops run over the lanes innermost, along the rows of ``S`` and ``H``, which
     leaves every read's stream as it was and lets the generator step vectorise. (The whole arrays
     and a lane range, not a slice of columns: a slice's rows have a stride numba does not know,
@@ -155,8 +157,8 @@ def start_batch(key, first_read, S, H, lo, hi, h, sigma_h, fixed_h, s0, s1, s2, 
     unsure = np.empty(hi, np.bool_)
     for i in range(0, n, 2):
         for r in range(L, U):
-            u1[r] = (np.float64(_next24(s0, s1, s2, s3, r)) + 1.0) * 2.0 ** -24
-            u2[r] = np.float64(_next24(s0, s1, s2, s3, r)) * 2.0 ** -24
+            u1[r] = (np.float64(_next24(s0, s1, s2, s3, r)) + 1.0) * 2.0**-24
+            u2[r] = np.float64(_next24(s0, s1, s2, s3, r)) * 2.0**-24
         ha = np.float64(h[i])
         b = min(i + 1, n - 1)  # a last odd row's sine lands on itself, then is overwritten
         hb = np.float64(h[b])
@@ -246,8 +248,15 @@ def _qubit_field(S, H, J, seg, i, ptr, nbr, eid, deg, field):
         lo, hi = np.uint64(seg[p]), np.uint64(seg[p + 1])
         if d >= 6:
             for r in range(lo, hi):
-                field[r] = (H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r]
-                            + w4 * S[j4, r] + w5 * S[j5, r])
+                field[r] = (
+                    H[i, r]
+                    + w0 * S[j0, r]
+                    + w1 * S[j1, r]
+                    + w2 * S[j2, r]
+                    + w3 * S[j3, r]
+                    + w4 * S[j4, r]
+                    + w5 * S[j5, r]
+                )
         elif d == 5:
             for r in range(lo, hi):
                 field[r] = H[i, r] + w0 * S[j0, r] + w1 * S[j1, r] + w2 * S[j2, r] + w3 * S[j3, r] + w4 * S[j4, r]
@@ -297,8 +306,9 @@ def _outer_field(S, J, seg, field, iptr, inbr, ieid, m, outer):
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_shared(S, H, J, seg, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
-                  scratch):
+def anneal_shared(
+    S, H, J, seg, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3, scratch
+):
     """Anneal the ±1 float32 state ``S`` in place through ``betas``, for reads in groups that each
     share one programming.
 
@@ -349,8 +359,15 @@ def _qubit_field_per_read(S, H, JR, i, ptr, nbr, eid, field):
     j0, j1, j2, j3, j4, j5 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3], nbr[k + 4], nbr[k + 5]
     e0, e1, e2, e3, e4, e5 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3], eid[k + 4], eid[k + 5]
     for r in range(R):
-        field[r] = (H[i, r] + JR[e0, r] * S[j0, r] + JR[e1, r] * S[j1, r] + JR[e2, r] * S[j2, r] + JR[e3, r] * S[j3, r]
-                    + JR[e4, r] * S[j4, r] + JR[e5, r] * S[j5, r])
+        field[r] = (
+            H[i, r]
+            + JR[e0, r] * S[j0, r]
+            + JR[e1, r] * S[j1, r]
+            + JR[e2, r] * S[j2, r]
+            + JR[e3, r] * S[j3, r]
+            + JR[e4, r] * S[j4, r]
+            + JR[e5, r] * S[j5, r]
+        )
     for k in range(ptr[i] + 6, ptr[i + 1], 4):
         j0, j1, j2, j3 = nbr[k], nbr[k + 1], nbr[k + 2], nbr[k + 3]
         e0, e1, e2, e3 = eid[k], eid[k + 1], eid[k + 2], eid[k + 3]
@@ -372,8 +389,9 @@ def _outer_field_per_read(S, JR, field, iptr, inbr, ieid, m, outer):
 
 
 @numba.njit(cache=True, nogil=True)
-def anneal_per_read(S, H, JR, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3,
-                    scratch):
+def anneal_per_read(
+    S, H, JR, ptr, nbr, eid, deg, cptr, members, iptr, inbr, ieid, free, betas, s0, s1, s2, s3, scratch
+):
     """:func:`anneal_shared` with couplings per read: ``JR`` ((E + 1) × R, row E zeros). ``deg`` is
     taken for the same index arguments and not used: the first pass here keeps its padding."""
     R = S.shape[1]
@@ -414,8 +432,9 @@ def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     return np.repeat(np.asarray(starts, np.int64) - offsets, lengths) + np.arange(int(lengths.sum()), dtype=np.int64)
 
 
-def _padded(lengths: np.ndarray, columns: list[np.ndarray], fill: list[int], *, first: int,
-            step: int) -> tuple[np.ndarray, list[np.ndarray]]:
+def _padded(
+    lengths: np.ndarray, columns: list[np.ndarray], fill: list[int], *, first: int, step: int
+) -> tuple[np.ndarray, list[np.ndarray]]:
     """Rows of ``lengths[r]`` consecutive entries of ``columns`` (row after row), each row padded
     with ``fill`` to ``first`` + a multiple of ``step`` entries; the row pointer and the columns."""
     lengths = np.asarray(lengths, np.int64)
@@ -454,5 +473,15 @@ def pack(n: int, u: np.ndarray, v: np.ndarray, clusters: list[np.ndarray]) -> di
     iptr, (inbr, ieid) = _padded(count[members], [dst[inside][pick], edge[inside][pick]], [n, E], first=0, step=2)
     cptr = np.concatenate([[0], np.cumsum([len(m) for m in clusters])]).astype(np.int64)
     free = np.flatnonzero(owner < 0).astype(np.int64)
-    return {"ptr": ptr, "nbr": nbr, "eid": eid, "deg": deg, "cptr": cptr, "members": members, "iptr": iptr, "inbr": inbr,
-            "ieid": ieid, "free": free}
+    return {
+        "ptr": ptr,
+        "nbr": nbr,
+        "eid": eid,
+        "deg": deg,
+        "cptr": cptr,
+        "members": members,
+        "iptr": iptr,
+        "inbr": inbr,
+        "ieid": ieid,
+        "free": free,
+    }

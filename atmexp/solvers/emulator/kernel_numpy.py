@@ -1,9 +1,8 @@
 r"""The emulator's reference kernel (numpy and scipy.sparse): ``kernel="numpy"``.
 
-The implementation every ``solver=qpu_emulator`` run used before the compiled kernel
-(:mod:`atmexp.solvers._emulator_kernel`), kept as the reference that the compiled one is checked
-against (same Markov chain, other random streams; ``tests/test_emulator.py`` and
-``bench/bench_emulator.py`` compare their success probabilities).
+The reference that the compiled kernel (:mod:`atmexp.solvers.emulator.kernel_numba`) is checked
+against: the same Markov chain with other random streams and another order within a sweep
+(``tests/test_emulator.py`` and ``bench/bench_emulator.py`` compare their success probabilities).
 
 Reads are vectorised: a (qubits × reads) state in float32, one colour class updated for all reads
 at once with sparse local-field products; reads are processed in batches of ``batch_size`` to
@@ -17,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+
+from atmexp.solvers.emulator.settings import COUPLER_DRAW_READS
 
 
 @dataclass
@@ -55,7 +56,7 @@ class _ClusterClass:
 
 @dataclass
 class _Compiled:
-    """The ordered model (:class:`atmexp.solvers.emulator._Ordered`) with its sparse operators."""
+    """The ordered model (:class:`atmexp.solvers.emulator.model.OrderedModel`) with its sparse operators."""
 
     h: np.ndarray
     j: np.ndarray
@@ -86,7 +87,7 @@ def compile_classes(ordered) -> _Compiled:
         owner[members] = c
     first = 0
     for size in ordered.cluster_class_sizes:
-        chosen = ordered.clusters[first:first + size]
+        chosen = ordered.clusters[first : first + size]
         first += size
         spins = np.concatenate(chosen)
         cluster_of = np.repeat(np.arange(len(chosen)), [len(c) for c in chosen])
@@ -99,16 +100,18 @@ def compile_classes(ordered) -> _Compiled:
         s_, d_, e_ = s_[by_row], d_[by_row], e_[by_row]
         ns = len(spins)
         indptr = _indptr(s_, ns)
-        cluster_classes.append(_ClusterClass(
-            spins=spins,
-            member=sp.csr_matrix((np.ones(ns, np.float32), (cluster_of, np.arange(ns))), shape=(len(chosen), ns)),
-            cluster_of=cluster_of,
-            indptr=indptr,
-            nbr=d_,
-            eid=e_,
-            incidence=_incidence(indptr),
-            num_clusters=len(chosen),
-        ))
+        cluster_classes.append(
+            _ClusterClass(
+                spins=spins,
+                member=sp.csr_matrix((np.ones(ns, np.float32), (cluster_of, np.arange(ns))), shape=(len(chosen), ns)),
+                cluster_of=cluster_of,
+                indptr=indptr,
+                nbr=d_,
+                eid=e_,
+                incidence=_incidence(indptr),
+                num_clusters=len(chosen),
+            )
+        )
     return _Compiled(ordered.h, ordered.j, spin_classes, cluster_classes)
 
 
@@ -124,7 +127,6 @@ def _incidence(indptr: np.ndarray) -> sp.csr_matrix:
 
 
 _ACCEPT_BITS = 24
-_SIGN_BIT = np.uint32(1 << 31)
 
 
 def _metropolis_accept(gain: np.ndarray, beta: float, bits: np.random.BitGenerator) -> np.ndarray:
@@ -150,9 +152,18 @@ def _flip(block: np.ndarray, where: np.ndarray) -> None:
     np.bitwise_xor(block.view(np.uint32), np.left_shift(where, 31, dtype=np.uint32), out=block.view(np.uint32))
 
 
-def anneal(model: _Compiled, *, num_reads: int, betas: np.ndarray, sigma_h: float, sigma_j: float,
-            refresh: str, reads_per_programming: int, batch_size: int,
-            rng: np.random.Generator) -> np.ndarray:
+def anneal(
+    model: _Compiled,
+    *,
+    num_reads: int,
+    betas: np.ndarray,
+    sigma_h: float,
+    sigma_j: float,
+    refresh: str,
+    reads_per_programming: int,
+    batch_size: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """Final states, (num_reads × n) int8 in internal order."""
     n, E = len(model.h), len(model.j)
     out = np.empty((num_reads, n), dtype=np.int8)
@@ -163,7 +174,7 @@ def anneal(model: _Compiled, *, num_reads: int, betas: np.ndarray, sigma_h: floa
         shared = _field_operators(model, model.j + np.float32(sigma_j) * rng.standard_normal(E, dtype=np.float32))
     elif sigma_j == 0:
         shared = _field_operators(model, model.j)
-    block = reads_per_programming if refresh == "programming" else num_reads
+    block = COUPLER_DRAW_READS[refresh](num_reads, reads_per_programming) or num_reads
     for start in range(0, num_reads, block):
         stop = min(start + block, num_reads)
         if refresh == "programming" and sigma_j > 0:
@@ -183,12 +194,19 @@ def anneal(model: _Compiled, *, num_reads: int, betas: np.ndarray, sigma_h: floa
             S *= 2.0
             S -= 1.0
             _run_batch(model, S, hn, shared, jn, betas, rng.bit_generator)
-            out[first:first + R] = S.T
+            out[first : first + R] = S.T
     return out
 
 
-def _run_batch(model: _Compiled, S: np.ndarray, hn: np.ndarray, shared: tuple | None, jn: np.ndarray | None,
-               betas: np.ndarray, bits: np.random.BitGenerator) -> None:
+def _run_batch(
+    model: _Compiled,
+    S: np.ndarray,
+    hn: np.ndarray,
+    shared: tuple | None,
+    jn: np.ndarray | None,
+    betas: np.ndarray,
+    bits: np.random.BitGenerator,
+) -> None:
     """Anneal the (n × R) state ``S`` in place through ``betas``.
 
     Local fields come from ``shared`` CSR operators (one coupling set for the batch) or, with
@@ -198,11 +216,11 @@ def _run_batch(model: _Compiled, S: np.ndarray, hn: np.ndarray, shared: tuple | 
     R = S.shape[1]
     spin_field = _local_fields(model.spin_classes, None if shared is None else shared[0], jn, R)
     clus_field = _local_fields(model.cluster_classes, None if shared is None else shared[1], jn, R)
-    h_spin = [np.ascontiguousarray(hn[c.start:c.stop]) for c in model.spin_classes]
+    h_spin = [np.ascontiguousarray(hn[c.start : c.stop]) for c in model.spin_classes]
     h_clus = [np.ascontiguousarray(hn[c.spins]) for c in model.cluster_classes]
     for beta in betas:
         for cls, local, h in zip(model.spin_classes, spin_field, h_spin):
-            block = S[cls.start:cls.stop]
+            block = S[cls.start : cls.stop]
             field = local(S)
             field += h
             field *= block

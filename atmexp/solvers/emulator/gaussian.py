@@ -4,9 +4,9 @@ A read's field error pair is, in float64 and then rounded once to float32,
 
 .. math::  (h_a + ρ \cos θ,\; h_b + ρ \sin θ), \qquad ρ = σ\sqrt{-2 \ln u_1}, \quad θ = 2π u_2,
 
-with u_1, u_2 from the read's generator (:mod:`atmexp.solvers._emulator_kernel`). The C library's
-``log``, ``cos`` and ``sin`` are calls that no loop vectorises, and they were two thirds of a batch's
-start. Here they are Cephes' polynomials (Moshier, *Methods and Programs for Mathematical
+with u_1, u_2 from the read's generator (:mod:`atmexp.solvers.emulator.kernel_numba`). The C
+library's ``log``, ``cos`` and ``sin`` are calls that no loop vectorises, and they dominate a
+batch's start (``docs/emulator.md``). Here they are Cephes' polynomials (Moshier, *Methods and Programs for Mathematical
 Functions*, 1989: ``log``, and ``sin``/``cos`` after a three-part Cody–Waite reduction by π/4), which
 vectorise; the result is then checked as in Ziv's rounding test:
 
@@ -19,14 +19,15 @@ vectorise; the result is then checked as in Ziv's rounding test:
   between two floats) lies within E of v; for those few pairs (some 4 in 10^5) it is computed
   again with the C library's functions.
 
-So the fields, and every sample, are what the C library's Box–Muller gives, and a batch starts
-about 3× faster.
+So the fields, and every sample, are what the C library's Box–Muller gives, from loops that
+vectorise.
 """
 
 from __future__ import annotations
 
-from atmexp._numba import numba
 import numpy as np
+
+from atmexp._numba import numba
 
 _SQRTH = 0.70710678118654752440
 _FOPI = 1.27323954473516268615  # 4/π
@@ -49,10 +50,18 @@ def log_poly(x):
     else:
         f = f - 1.0
     z = f * f
-    p = ((((1.01875663804580931796e-4 * f + 4.97494994976747001425e-1) * f + 4.70579119878881725854e0) * f
-          + 1.44989225341610930846e1) * f + 1.79368678507819816313e1) * f + 7.70838733755885391666e0
-    q = ((((f + 1.12873587189167450590e1) * f + 4.52279145837532221105e1) * f + 8.29875266912776603211e1) * f
-         + 7.11544750618563894466e1) * f + 2.31251620126765340583e1
+    p = (
+        (
+            ((1.01875663804580931796e-4 * f + 4.97494994976747001425e-1) * f + 4.70579119878881725854e0) * f
+            + 1.44989225341610930846e1
+        )
+        * f
+        + 1.79368678507819816313e1
+    ) * f + 7.70838733755885391666e0
+    q = (
+        (((f + 1.12873587189167450590e1) * f + 4.52279145837532221105e1) * f + 8.29875266912776603211e1) * f
+        + 7.11544750618563894466e1
+    ) * f + 2.31251620126765340583e1
     ed = np.float64(e)
     y = f * (z * p / q) - ed * 2.121944400546905827679e-4 - 0.5 * z
     return (f + y) + ed * 0.693359375
@@ -67,10 +76,22 @@ def sincos_poly(x):
     y = np.float64(j)
     z = ((x - y * _DP1) - y * _DP2) - y * _DP3
     zz = z * z
-    ps = ((((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz + 2.75573136213857245213e-6) * zz
-           - 1.98412698295895385996e-4) * zz + 8.33333333332211858878e-3) * zz - 1.66666666666666307295e-1
-    pc = ((((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz - 2.75573141792967388112e-7) * zz
-           + 2.48015872888517045348e-5) * zz - 1.38888888888730564116e-3) * zz + 4.16666666666665929218e-2
+    ps = (
+        (
+            ((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz + 2.75573136213857245213e-6) * zz
+            - 1.98412698295895385996e-4
+        )
+        * zz
+        + 8.33333333332211858878e-3
+    ) * zz - 1.66666666666666307295e-1
+    pc = (
+        (
+            ((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz - 2.75573141792967388112e-7) * zz
+            + 2.48015872888517045348e-5
+        )
+        * zz
+        - 1.38888888888730564116e-3
+    ) * zz + 4.16666666666665929218e-2
     s = z + z * zz * ps
     c = 1.0 - 0.5 * zz + zz * zz * pc
     q = (j >> np.int32(1)) & np.int32(3)
@@ -93,7 +114,7 @@ def _ambiguous(v, fv, magnitude):
     f = np.float64(abs(fv))
     up = np.float64(np.int32(bits + np.int32(1)).view(np.float32))
     down = np.float64(np.int32(bits - np.int32(1)).view(np.float32))
-    e = magnitude * 2.0 ** -40 + a * 2.0 ** -50
+    e = magnitude * 2.0**-40 + a * 2.0**-50
     return (a - 0.5 * (f + down) <= e) | (0.5 * (f + up) - a <= e) | (bits == 0)
 
 

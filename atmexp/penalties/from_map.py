@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from atmexp.errors import UserError
-from atmexp.qubo.penalties import PENALTY_STRATEGIES
+from atmexp.penalties import PENALTY_STRATEGIES
 
 
 @dataclass(frozen=True)
@@ -21,27 +21,52 @@ class MapSettings:
     timeout_s: float | None = None
 
 
-def cached_validity_map(instance, *, grid, encoding, delay_weight: float, delay_scale: str, settings: MapSettings,
-                        cache=None, progress: bool = False):
+def cached_validity_map(
+    instance,
+    *,
+    grid,
+    encoding,
+    delay_weight: float,
+    delay_scale: str,
+    settings: MapSettings,
+    cache=None,
+    progress: bool = False,
+):
     """The validity map of ``instance`` in ``encoding``, from the cache when any run computed it."""
+    # imported on use: validating a config loads every strategy module, and needs no exact solver
     from atmexp.exact.validity import validity_map
 
     def compute():
-        return validity_map(instance, grid=grid, encoding=encoding, lambdas_encoding=settings.lambdas,
-                            lambdas_conflict=settings.lambdas, delay_weight=delay_weight, delay_scale=delay_scale,
-                            refine_steps=settings.refine_steps, workers=settings.workers, timeout_s=settings.timeout_s,
-                            progress=progress)
+        return validity_map(
+            instance,
+            grid=grid,
+            encoding=encoding,
+            lambdas_encoding=settings.lambdas,
+            lambdas_conflict=settings.lambdas,
+            delay_weight=delay_weight,
+            delay_scale=delay_scale,
+            refine_steps=settings.refine_steps,
+            workers=settings.workers,
+            timeout_s=settings.timeout_s,
+            progress=progress,
+        )
 
     if cache is None:
         return compute()
-    key = {"instance": instance.fingerprint, "grid": [grid.delay_step, grid.max_delay], "delay_weight": delay_weight,
-           "delay_scale": delay_scale, "lambdas": list(settings.lambdas), "refine_steps": settings.refine_steps,
-           "encoding": encoding.name}
+    key = {
+        "instance": instance.fingerprint,
+        "grid": [grid.delay_step, grid.max_delay],
+        "delay_weight": delay_weight,
+        "delay_scale": delay_scale,
+        "lambdas": list(settings.lambdas),
+        "refine_steps": settings.refine_steps,
+        "encoding": encoding.name,
+    }
     return cache.get_or_compute("validity_map", key, compute)[0]
 
 
 def _valid_at(instance, grid, encoding, weights, e_feas: float, timeout_s) -> bool:
-    from atmexp.exact.validity import infeasible_minimum
+    from atmexp.exact.infeasible import infeasible_minimum
     from atmexp.qubo.model import build_qubo
 
     m = infeasible_minimum(build_qubo(instance, grid=grid, weights=weights, encoding=encoding), timeout_s=timeout_s)
@@ -51,14 +76,22 @@ def _valid_at(instance, grid, encoding, weights, e_feas: float, timeout_s) -> bo
 @PENALTY_STRATEGIES.register("from_map")
 def from_map(instance, *, grid, encoding, configured, cfg, cache=None):
     settings = MapSettings(lambdas=tuple(cfg.map_lambdas), refine_steps=cfg.map_refine_steps, workers=1)
-    vm = cached_validity_map(instance, grid=grid, encoding=encoding, delay_weight=configured.delay,
-                             delay_scale=configured.delay_scale, settings=settings, cache=cache)
+    vm = cached_validity_map(
+        instance,
+        grid=grid,
+        encoding=encoding,
+        delay_weight=configured.delay,
+        delay_scale=configured.delay_scale,
+        settings=settings,
+        cache=cache,
+    )
     if vm.status == "infeasible":
         return configured, {"penalty_source": "configured (no feasible assignment on this grid: no valid weights)"}
     step = configured.delay * grid.delay_step / configured.delay_unit(grid)
     if vm.box_shaped and vm.switch_encoding is not None and vm.switch_conflict is not None:
-        w = replace(configured, encoding=vm.switch_encoding + cfg.margin * step,
-                    conflict=vm.switch_conflict + cfg.margin * step)
+        w = replace(
+            configured, encoding=vm.switch_encoding + cfg.margin * step, conflict=vm.switch_conflict + cfg.margin * step
+        )
         if _valid_at(instance, grid, encoding, w, vm.feasible_energy, settings.timeout_s):
             return w, {"penalty_source": "validity map: exact switches + margin (box-shaped)"}
     valid = [p for p in vm.points if p.valid]
@@ -66,4 +99,5 @@ def from_map(instance, *, grid, encoding, configured, cfg, cache=None):
         raise UserError("penalty=from_map: the validity map found no valid weights; widen penalty.map_lambdas")
     best = min(valid, key=lambda p: (p.encoding + p.conflict, p.encoding))
     return replace(configured, encoding=best.encoding, conflict=best.conflict), {
-        "penalty_source": "validity map: smallest valid point"}
+        "penalty_source": "validity map: smallest valid point"
+    }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from atmexp.qubo.penalties import PENALTY_STRATEGIES
+from atmexp.penalties import PENALTY_STRATEGIES
 
 
 @PENALTY_STRATEGIES.register("unit")

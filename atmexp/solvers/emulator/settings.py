@@ -1,0 +1,131 @@
+"""The emulator's settings: :class:`EmulatorSettings`, the one source of its configuration.
+
+The sampler's keyword arguments and the ``solver=qpu_emulator`` config
+(:mod:`atmexp.solvers.qpu_emulator`) are made from its fields; every sample set records them.
+
+Defaults and why
+----------------
+- ``noise_h_sigma = noise_j_sigma = 1/30``: the study's stated 2000Q precision (docs/model.md §5).
+- ``noise_refresh = "programming"``, ``reads_per_programming = 100``: see *Control errors* in
+  :mod:`atmexp.solvers.emulator`.
+- ``beta_range = (0.1, 8)``: from effectively random (β·max|J| ≪ 1) to β_eff = 8, inside the
+  range of effective inverse temperatures of a few to ~10 (hardware units) reported for D-Wave
+  processors at freeze-out; lower β_eff thermally excites the smallest logical gaps (Δd/d_max = 1/3
+  in QUBO units here) and loses ground states of even small instances, higher β_eff changes
+  little.
+- ``sweeps_per_us = 10`` (200 sweeps at the study's 20 µs): not a physical constant. Enough for
+  p of a few tenths on the smallest I_18 instances and for p to fall smoothly with size; ten times
+  more sweeps raises p on mid-size instances severalfold, so p is a property of this dynamics, not
+  a prediction of the hardware's absolute success rate.
+- ``cluster_bond_fraction = 0.5``: couplers at least half as ferromagnetic as the strongest are
+  chain couplings (every chain coupling of a uniform chain strength; all couplings of the one-hot
+  QUBO are antiferromagnetic). With spin-reversal gauges, chain couplings change sign: pass
+  ``chains`` then.
+- ``batch_size = 128``: reads annealed together. With the compiled kernel a batch never spans two
+  programmings (its reads share their couplings), so at the default 100 reads per programming a
+  batch is one programming, padded to the SIMD width (112 lanes with AVX-512, 104 with AVX2),
+  and about four batches share a kernel call (:func:`atmexp.solvers.emulator.compiled._groups`);
+  it only sets speed and memory (about 8·qubits·batch_size bytes per batch). The numpy kernel's
+  samples depend on it.
+- ``kernel = "numba"``: see *Implementation* in :mod:`atmexp.solvers.emulator`.
+- The timing fields: the DW_2000Q_6 data of :mod:`atmexp.solvers.emulator.timing`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+from atmexp.errors import check_choice
+from atmexp.solvers.emulator.timing import (
+    DELAY_TIME_US,
+    PROGRAMMING_THERMALIZATION_US,
+    READOUT_TIME_US,
+    TYPICAL_PROGRAMMING_TIME_US,
+)
+
+PRECISION_2000Q = 1.0 / 30.0
+
+#: When the control errors are drawn (*Control errors* in :mod:`atmexp.solvers.emulator`): per
+#: choice, the reads that share one draw of δJ (a programming) given the call's reads and
+#: ``reads_per_programming``; None where every read draws its own.
+COUPLER_DRAW_READS: dict[str, Callable[[int, int], int | None]] = {
+    "programming": lambda num_reads, per_programming: per_programming,
+    "read": lambda num_reads, per_programming: None,
+    "call": lambda num_reads, per_programming: num_reads,
+}
+NOISE_REFRESH: tuple[str, ...] = tuple(COUPLER_DRAW_READS)
+#: The anneal's implementation: compiled (the default) or the numpy reference (*Implementation*).
+KERNELS: tuple[str, ...] = ("numba", "numpy")
+
+
+@dataclass(frozen=True)
+class EmulatorSettings:
+    """Everything that defines the emulator's behaviour (recorded on every sample set).
+
+    The one source of the emulator's settings: the sampler's keyword arguments and the
+    ``solver=qpu_emulator`` config (``atmexp.solvers.qpu_emulator``) are made from these fields.
+    """
+
+    noise_h_sigma: float = PRECISION_2000Q
+    noise_j_sigma: float = PRECISION_2000Q
+    noise_refresh: str = "programming"
+    reads_per_programming: int = 100
+    h_range: tuple[float, float] = (-2.0, 2.0)
+    j_range: tuple[float, float] = (-1.0, 1.0)
+    programming_time_us: float = TYPICAL_PROGRAMMING_TIME_US
+    programming_thermalization_us: float = PROGRAMMING_THERMALIZATION_US
+    readout_time_us: float = READOUT_TIME_US
+    delay_between_reads_us: float = DELAY_TIME_US
+    readout_thermalization_us: float = 0.0
+    sweeps_per_us: float = 10.0
+    min_sweeps: int = 10
+    beta_range: tuple[float, float] = (0.1, 8.0)
+    cluster_moves: bool = True
+    cluster_bond_fraction: float = 0.5
+    batch_size: int = 128
+    kernel: str = "numba"
+
+    def __post_init__(self) -> None:
+        """Raises ``ValueError`` naming the first field out of range (``name=value ...``)."""
+        for name in ("h_range", "j_range", "beta_range"):  # lists from a config file
+            value = tuple(float(v) for v in getattr(self, name))
+            if len(value) != 2:
+                raise ValueError(f"{name}={list(value)} must be a pair [low, high]")
+            object.__setattr__(self, name, value)
+        for name in (
+            "noise_h_sigma",
+            "noise_j_sigma",
+            "programming_time_us",
+            "programming_thermalization_us",
+            "readout_time_us",
+            "delay_between_reads_us",
+            "readout_thermalization_us",
+        ):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 0")
+        check_choice("kernel", self.kernel, KERNELS, error=ValueError)
+        check_choice("noise_refresh", self.noise_refresh, NOISE_REFRESH, error=ValueError)
+        for name in ("reads_per_programming", "min_sweeps", "batch_size"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 1")
+        for name in ("h_range", "j_range"):
+            lo, hi = getattr(self, name)
+            if not lo < 0 < hi:
+                raise ValueError(f"{name}={[lo, hi]} must contain 0 strictly inside")
+        if self.sweeps_per_us <= 0:
+            raise ValueError(f"sweeps_per_us={self.sweeps_per_us} must be > 0")
+        b0, b1 = self.beta_range
+        if not 0 < b0 <= b1:
+            raise ValueError(f"beta_range={[b0, b1]} must satisfy 0 < start <= end")
+        if not 0 < self.cluster_bond_fraction <= 1:
+            raise ValueError(f"cluster_bond_fraction={self.cluster_bond_fraction} must be in (0, 1]")
+
+    def coupler_draw_reads(self, num_reads: int) -> int | None:
+        """Reads of a call of ``num_reads`` that share one draw of δJ; None: one draw per read."""
+        return COUPLER_DRAW_READS[self.noise_refresh](num_reads, self.reads_per_programming)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["h_range"], d["j_range"], d["beta_range"] = list(self.h_range), list(self.j_range), list(self.beta_range)
+        return d
