@@ -78,7 +78,7 @@ def open_solver(settings):
     """The job's solver, opened (:meth:`atmexp.solvers.base.Solver.open`)."""
     from atmexp.solvers.base import SOLVERS
 
-    solver = SOLVERS.get(settings.solver.name)(settings.solver)
+    solver = SOLVERS.get(settings.solver.name)(settings.solver, schedule=getattr(settings, "schedule", None))
     try:
         solver.open(embedding=getattr(settings, "embedding", None))
     except BaseException:

@@ -36,6 +36,7 @@ from atmexp.models import MODELS, ModelConfig
 from atmexp.paths import config_dir, project_root  # noqa: F401  (re-exported)
 from atmexp.qubo import encodings, grid
 from atmexp.registry import Registry
+from atmexp.schedules import SCHEDULES, ScheduleConfig
 from atmexp.solvers.base import SOLVERS
 from atmexp.tasks import TASKS
 from atmexp.tracking import config as tracking_config
@@ -70,6 +71,7 @@ GROUPS: tuple[Group, ...] = (
     Group("encoding", "name", encodings.ENCODINGS, schema=encodings.EncodingConfig),
     Group("penalty", "strategy", penalties.PENALTY_STRATEGIES, schema=penalties.PenaltyConfig, check=penalties.check),
     Group("embedding", "strategy", EMBEDDING_STRATEGIES, schema=EmbeddingConfig),
+    Group("schedule", "kind", SCHEDULES, schema=ScheduleConfig),
     Group("solver", "name", SOLVERS),
     Group("metrics", schema=metrics_config.MetricsConfig, check=metrics_config.check),
     Group("tracking", schema=tracking_config.TrackingConfig, check=tracking_config.check),
@@ -96,6 +98,7 @@ class Config:
     encoding: Any = MISSING
     penalty: Any = MISSING
     embedding: Any = MISSING
+    schedule: Any = MISSING
     solver: Any = MISSING
     metrics: Any = MISSING
     tracking: Any = MISSING

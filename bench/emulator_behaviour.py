@@ -27,7 +27,13 @@ Parts (``--parts``):
 - ``o``: the study's Fig. 16 protocol: per instance the best p over J_F ∈ {−1, −0.5, −0.25} ×
   max|c|, against the C_max at that J_F;
 - ``n``: the precision mechanism: (c) again with both σ multiplied by each ``--noise-scales``
-  factor, for the instances with more than 40 logical qubits.
+  factor, for the instances with more than 40 logical qubits;
+- ``h``: the quantum signature of Boixo et al., "Experimental signature of programmable quantum
+  annealing" (Nat. Commun. 4, 2067, 2013), on their 8-qubit instance (:func:`signature_instance`),
+  native on one Chimera cell of the 2000Q (no chains), 20 µs on the 2000Q schedule: the ratio
+  P(isolated) / mean P(clustered) of the emulator under each ``dynamics`` beside dwave-samplers'
+  SimulatedAnnealingSampler's. Hardware, SQA and SVMC suppress the isolated state (ratio < 1);
+  classical thermal annealing does not. Needs no day (``--parts h`` runs it alone).
 
 ``--set key=value`` overrides an emulator setting (e.g. ``--set sweeps_per_us=20``).
 """
@@ -213,6 +219,64 @@ def parse_settings(pairs: list[str]) -> dict:
     return settings
 
 
+#: Boixo et al.'s instance on one Chimera cell (qubits 0–3 one side, 4–7 the other): the core
+#: ring 0–4–1–5–0 and each core qubit's outer qubit across the cell.
+SIGNATURE_CORE = (0, 4, 1, 5)
+SIGNATURE_OUTER = {0: 6, 4: 2, 1: 7, 5: 3}
+
+
+def signature_instance():
+    """Boixo et al.'s 8-qubit instance in dimod's convention E = Σ h s + Σ J s s.
+
+    Theirs is H = −Σ J_ij σ_i σ_j − Σ h_i σ_i with every J = 1 (ferromagnetic: the core ring and
+    each core–outer pair), h = +1 on the outer and h = −1 on the core qubits; in dimod's signs
+    J = −1, h = −1 (outer), +1 (core). Its 17 ground states (E = −8): the core all −1 with any
+    outer spins (16, "clustered"), and every spin +1 (the "isolated" one).
+    """
+    import dimod
+
+    h = {q: 1.0 for q in SIGNATURE_CORE} | {q: -1.0 for q in SIGNATURE_OUTER.values()}
+    ring = list(zip(SIGNATURE_CORE, SIGNATURE_CORE[1:] + SIGNATURE_CORE[:1]))
+    J = {tuple(sorted(e)): -1.0 for e in ring} | {tuple(sorted((c, o))): -1.0 for c, o in SIGNATURE_OUTER.items()}
+    return dimod.BinaryQuadraticModel(h, J, 0.0, dimod.SPIN)
+
+
+def signature_ratio(ss) -> dict:
+    """P(isolated), mean P(clustered) and their ratio from a sample set of :func:`signature_instance`."""
+    rec, order = ss.record, list(ss.variables)
+    total = float(rec.num_occurrences.sum())
+    core = [order.index(q) for q in SIGNATURE_CORE]
+    isolated = float(rec.num_occurrences[np.all(rec.sample == 1, axis=1)].sum()) / total
+    clustered = float(rec.num_occurrences[np.all(rec.sample[:, core] == -1, axis=1)].sum()) / total / 16
+    return {
+        "p_isolated": isolated,
+        "p_clustered_mean": clustered,
+        "ratio": isolated / clustered if clustered else float("inf"),
+    }
+
+
+def signature(reads: int, seed: int, settings: dict) -> dict:
+    """Part (h): the ratio under each of the emulator's dynamics and under dwave-samplers' SA."""
+    import dwave_networkx as dnx
+    from dwave.samplers import SimulatedAnnealingSampler
+
+    from atmexp.solvers.emulator import QpuEmulatorSampler
+    from atmexp.solvers.emulator.settings import DYNAMICS
+
+    bqm = signature_instance()
+    graph = dnx.chimera_graph(1)
+    out = {}
+    for dynamics in DYNAMICS:
+        qpu = QpuEmulatorSampler(graph, seed=seed, **{**settings, "dynamics": dynamics})
+        ss = qpu.sample(bqm, num_reads=reads, anneal_schedule=[[0.0, 0.0], [20.0, 1.0]])
+        out[dynamics] = signature_ratio(ss)
+    qpu = QpuEmulatorSampler(graph, seed=seed, **settings)
+    out["thermal, geometric ramp"] = signature_ratio(qpu.sample(bqm, num_reads=reads))
+    sa = SimulatedAnnealingSampler().sample(bqm, num_reads=reads, seed=seed)
+    out["dwave-samplers SA"] = signature_ratio(sa)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--day", type=Path, default=DEFAULT_DAY)
@@ -241,6 +305,21 @@ def main() -> int:
     )
 
     t_all = time.perf_counter()
+    report: dict = {"settings": shown, "reads": args.reads, "seed": args.seed}
+    parts = set(args.parts)
+    if "h" in parts:
+        print("\n(h) Boixo et al.'s signature: P(isolated) / mean P(clustered), 20 µs on the 2000Q schedule")
+        report["signature"] = signature(args.reads, args.seed, settings)
+        for name, r in report["signature"].items():
+            print(
+                f"    {name:>24}: P(isolated) {r['p_isolated']:.4f}  mean P(clustered) "
+                f"{r['p_clustered_mean']:.4f}  ratio {r['ratio']:.2f}"
+            )
+        if not parts - {"h"}:
+            print(f"\n# total {time.perf_counter() - t_all:.0f} s")
+            if args.json:
+                args.json.write_text(json.dumps(report, indent=1, default=str))
+            return 0
     source, insts = instances(args.day)
     big = [i for i in insts if i.num_flights > args.max_flights]
     insts = [i for i in insts if i.num_flights <= args.max_flights]
@@ -272,7 +351,6 @@ def main() -> int:
         return kind, key, prep, kw
 
     jobs = []
-    parts = set(args.parts)
     if parts & set("abc"):
         jobs += [job("abc", None, p, 1.0, "absolute") for p in preps]
     sweep_prep = None
@@ -300,7 +378,7 @@ def main() -> int:
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(_job, jobs))
 
-    report: dict = {"source": source, "settings": shown, "reads": args.reads, "seed": args.seed}
+    report["source"] = source
     by_kind: dict[str, list] = {}
     for kind, key, p, kw, r in results:
         by_kind.setdefault(kind, []).append((key, p, kw, r))

@@ -9,6 +9,7 @@ defaults:
   - encoding: one_hot
   - penalty: unit
   - embedding: minorminer
+  - schedule: linear
   - solver: qpu_emulator
   - metrics: default
   - tracking: local

@@ -113,6 +113,54 @@ def test_gauges_keep_every_call_and_replay_rescores_them(qcli):
     assert replay.data.metrics["t99_us"] == pytest.approx(m["t99_us"])
 
 
+def _problem_info(sapi, problem_id: str) -> dict:
+    url = f"{sapi.endpoint}problems/{problem_id}/info"
+    return requests.get(url, headers={"X-Auth-Token": sapi.token}, timeout=30).json()
+
+
+def test_pause_and_reverse_schedules_on_the_device(qcli, sapi):
+    """schedule=pause through DWaveSampler: the service got anneal_schedule and no annealing_time,
+    and the answer charges T + t_p per read. schedule=reverse from the exact optimum, without
+    reinitialize_state: the initial state sent has one spin per chain on every qubit of the chain
+    (3 elsewhere), and the timing carries the 2000Q's reverse-annealing deltas (+359.58 µs
+    programming, −5 µs per read)."""
+    _ok(qcli(*FAST, "solver=dwave_qpu", "schedule=pause", "schedule.s_p=0.4", "tracking.run_name=pause"))
+    run = _run(qcli, "pause")
+    (pid,) = run.data.tags["problem_ids"].split(",")
+    params = _problem_info(sapi, pid)["params"]
+    assert params["anneal_schedule"] == [[0, 0], [8, 0.4], [18, 0.4], [30, 1]] and "annealing_time" not in params
+    m = run.data.metrics
+    assert m["schedule_duration_us"] == 30.0 and m["qpu_anneal_time_per_sample_us"] == 30.0
+    assert m["qpu_access_time_us"] == pytest.approx(PROGRAMMING + 200 * (30.0 + PER_READ))
+    assert m["qpu_access_time_estimate_us"] == pytest.approx(m["qpu_access_time_us"])
+
+    _ok(
+        qcli(
+            *FAST,
+            "solver=dwave_qpu",
+            "schedule=reverse",
+            "schedule.s_star=0.6",
+            "schedule.reinitialize_state=false",
+            "tracking.run_name=reverse",
+        )
+    )
+    run = _run(qcli, "reverse")
+    (pid,) = run.data.tags["problem_ids"].split(",")
+    params = _problem_info(sapi, pid)["params"]
+    # 1 → 0.6 in 8 µs, held 10, back in 8
+    assert params["anneal_schedule"] == [[0, 1], [8, 0.6], [18, 0.6], [26, 1]] and params["reinitialize_state"] is False
+    chains = _artifact(qcli, run, "embedding.json")["chains"]
+    sent = params["initial_state"]
+    for chain in chains.values():
+        assert len({sent[q] for q in chain}) == 1 and sent[chain[0]] in (-1, 1)
+    m = run.data.metrics
+    assert len(sent) - sent.count(3) == m["physical_qubits"]
+    assert m["initial_state_energy"] == pytest.approx(m["reference_energy"])
+    assert m["qpu_anneal_time_per_sample_us"] == 26.0
+    assert m["qpu_access_time_us"] == pytest.approx(PROGRAMMING + 359.58 + 200 * (26.0 + PER_READ - 5.0))
+    assert m["qpu_access_time_estimate_us"] == pytest.approx(m["qpu_access_time_us"])
+
+
 def test_clique_embedding_on_the_device_with_a_config_file_profile(qcli, sapi, tmp_path):
     """embedding=clique on the device's working graph (busclique needs dwave_networkx's metadata),
     the endpoint and token from a configuration file's profile instead of the environment; reads
@@ -263,8 +311,10 @@ def _one_line_error(res, *needles):
             ["solver.anneal_time_us=2000", "solver.num_reads=1000", "solver.split_reads=false"],
             ["limit of 499 reads per call", "<= 1e+06 us"],
         ),
+        # the device's own limits: 1 / min(annealing_time_range) = 1 /µs
+        ({}, ["schedule=quench", "schedule.slope=2"], ["schedule.slope=2", "rule max_slope", "emulated_DW_2000Q_C16"]),
     ],
-    ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time", "run_duration"],
+    ids=["token", "endpoint", "solver", "topology", "num_reads", "annealing_time", "run_duration", "schedule"],
 )
 def test_preflight_failures_exit_2_before_any_run(fcli, env, args, needles):
     if env.get("DWAVE_API_ENDPOINT") == "closed":

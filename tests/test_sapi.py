@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -188,6 +189,66 @@ def test_bad_submissions_and_failed_problems_are_the_clients_errors(sapi):
             qpu.sample(bqm, num_reads=10, auto_scale=False).resolve()
         with pytest.raises(KeyError, match="flux_biases"):
             qpu.sample(bqm, num_reads=10, flux_biases=[0.0] * 1152)
+
+
+def test_pause_and_reverse_schedules_through_the_client(sapi):
+    """A pause and a reverse anneal through DWaveSampler: the service receives the schedule and the
+    initial state as the client encodes them (one value per qubit of the chip, 3 for unused ones),
+    charges the schedule's whole duration per read, and its timing is the client's estimate,
+    reverse-annealing deltas included (2000Q: +586.38 µs per read with reinitialize_state)."""
+    pause = [[0.0, 0.0], [8.0, 0.4], [18.0, 0.4], [30.0, 1.0]]
+    reverse = [[0.0, 1.0], [11.0, 0.45], [16.0, 0.45], [27.0, 1.0]]
+    with _sampler(sapi, solver={"name": "emulated_DW_2000Q_C16"}) as qpu:
+        u, v = qpu.edgelist[0]
+        w = next(b for a, b in qpu.edgelist if a == v and b != u)
+        bqm = dimod.BinaryQuadraticModel({u: 0.5, v: -0.2, w: 0.1}, {(u, v): -1.0, (v, w): 0.5}, 0.0, "SPIN")
+        paused = qpu.sample(bqm, num_reads=40, anneal_schedule=pause)
+        assert paused.info["timing"]["qpu_anneal_time_per_sample"] == 30.0
+        est = qpu.solver.estimate_qpu_access_time(3, num_reads=40, anneal_schedule=pause)
+        assert paused.info["timing"]["qpu_access_time"] == pytest.approx(est)
+        assert est == pytest.approx(40 * (30.0 + 10**2.2975416678181597 + 20.54) + 11536.81)
+
+        state = {u: 1, v: 1, w: -1}
+        rev = qpu.sample(bqm, num_reads=40, anneal_schedule=reverse, initial_state=state, reinitialize_state=True)
+        assert rev.info["timing"]["qpu_anneal_time_per_sample"] == 27.0
+        est = qpu.solver.estimate_qpu_access_time(
+            3, num_reads=40, anneal_schedule=reverse, initial_state=[1], reinitialize_state=True
+        )
+        assert rev.info["timing"]["qpu_access_time"] == pytest.approx(est)
+        assert est == pytest.approx(40 * (27.0 + 10**2.2975416678181597 + 20.54 + 586.38) + 11536.81)
+        info = requests.get(
+            f"{sapi.endpoint}problems/{rev.info['problem_id']}/info", headers={"X-Auth-Token": sapi.token}, timeout=30
+        ).json()
+        sent = info["params"]["initial_state"]
+        assert len(sent) == qpu.properties["num_qubits"] == 2048
+        assert {q: sent[q] for q in (u, v, w)} == state and sent.count(3) == 2048 - 3
+        assert info["params"]["anneal_schedule"] == reverse and "annealing_time" not in info["params"]
+
+
+def test_bad_schedules_get_the_clients_error(sapi):
+    """The service validates a schedule (atmexp.schedules.validate) and a bad one fails with the
+    rule it breaks, as SolverFailureError in the client, which does not validate it itself."""
+    from dwave.cloud.exceptions import SolverFailureError
+
+    with _sampler(sapi, solver={"name": "emulated_DW_2000Q_C16"}) as qpu:
+        u, v = qpu.edgelist[0]
+        bqm = dimod.BinaryQuadraticModel({u: 0.5}, {(u, v): -1.0}, 0.0, "SPIN")
+        cases = [
+            ({"anneal_schedule": [[0, 0], [10, 0.2], [10.5, 1]]}, "max_slope"),
+            ({"anneal_schedule": [[0, 0], [10, 0.5], [2001, 1]]}, "duration_range"),
+            ({"anneal_schedule": [[0, 0], [10, 0.5], [10.005, 0.6], [20, 1]]}, "min_time_step"),
+            ({"anneal_schedule": [[0, 0]] + [[i, i / 13] for i in range(1, 13)] + [[13, 1]]}, "max_points"),
+            ({"anneal_schedule": [[0, 1], [10, 0.5], [20, 1]]}, "initial_state"),
+            ({"anneal_schedule": [[0, 0], [20, 1]], "initial_state": {u: 1, v: 1}}, "reverse_start"),
+            ({"anneal_schedule": [[0, 0], [20, 1]], "annealing_time": 20.0}, "set only one of"),
+            (
+                {"anneal_schedule": [[0, 1], [10, 0.5], [20, 1]], "initial_state": {u: 1}},
+                f"gives no value (3) to the problem's qubit(s) [{v}]",
+            ),
+        ]
+        for params, needle in cases:
+            with pytest.raises(SolverFailureError, match=re.escape(needle)):
+                qpu.sample(bqm, num_reads=10, **params).resolve()
 
 
 def test_wrong_token_is_refused_as_leap_refuses_it(sapi):

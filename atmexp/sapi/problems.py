@@ -12,7 +12,12 @@ data decode against the solver's qubits and couplers; every parameter is one of 
 .. math::  (T_a + T_{rt}) \\cdot R + T_{pt} \\le \\max(\\texttt{problem\\_run\\_duration\\_range})
 
 with T_a the annealing time, T_rt and T_pt the readout and programming thermalizations, R the
-reads (the rule the client's ``max_num_reads`` applies).
+reads (the rule the client's ``max_num_reads`` applies). An ``anneal_schedule`` (then T_a is its
+last point's time; never with ``annealing_time``) must pass
+:func:`atmexp.schedules.validate.check_schedule` with the solver's properties, a reverse one (it
+starts at s = 1) with an ``initial_state``: the client sends one value per qubit of the chip,
+−1/+1 (ising) or 0/1 (qubo), 3 for a qubit the problem does not use, and every qubit the problem
+uses needs a value (docs/qpu.md, "Anneal schedules").
 
 Seeds: a problem's samples depend only on the service's ``seed``, the problem (solver, type, data,
 parameters) and how many identical problems this service ran before it, so a restarted service
@@ -39,6 +44,7 @@ import numpy as np
 from atmexp.fingerprint import fingerprint
 from atmexp.sapi.codec import ProblemDataError, QuadraticProblem, decode_problem, encode_answer
 from atmexp.sapi.solvers import PARAMETERS, EmulatedSolver
+from atmexp.schedules.validate import ScheduleError, check_schedule
 
 log = logging.getLogger(__name__)
 
@@ -138,9 +144,7 @@ def check_params(solver: EmulatedSolver, params: dict) -> dict:
         )
     run = {
         "num_reads": int(_number(params, "num_reads", 1, *props["num_reads_range"], integer=True)),
-        "annealing_time": float(
-            _number(params, "annealing_time", props["default_annealing_time"], *props["annealing_time_range"])
-        ),
+        **_anneal(params, props),
         "programming_thermalization": float(
             _number(
                 params,
@@ -182,6 +186,58 @@ def check_params(solver: EmulatedSolver, params: dict) -> dict:
     return run
 
 
+def _anneal(params: dict, props: dict) -> dict:
+    """``annealing_time`` (a schedule's duration), ``anneal_schedule``, ``reverse`` and
+    ``reinitialize_state`` of a job; :class:`JobError` (400) for a schedule that breaks a rule."""
+    schedule = params.get("anneal_schedule")
+    if schedule is None:
+        if "initial_state" in params:
+            raise JobError(400, "parameter initial_state needs a reverse anneal_schedule (one that starts at s = 1)")
+        time = _number(params, "annealing_time", props["default_annealing_time"], *props["annealing_time_range"])
+        return {"annealing_time": float(time), "anneal_schedule": None, "reverse": False, "reinitialize_state": True}
+    if "annealing_time" in params:
+        raise JobError(400, "set only one of the parameters anneal_schedule and annealing_time")
+    if not isinstance(schedule, list):
+        raise JobError(400, f"parameter anneal_schedule={schedule!r} must be a list of [t, s] points")
+    try:
+        check_schedule(schedule, properties=props, initial_state="initial_state" in params)
+    except ScheduleError as exc:
+        raise JobError(400, f"parameter anneal_schedule breaks the rule {exc}") from None
+    reinit = params.get("reinitialize_state", True)
+    if not isinstance(reinit, bool):
+        raise JobError(400, f"parameter reinitialize_state={reinit!r} must be a boolean")
+    points = [[float(t), float(s)] for t, s in schedule]
+    return {
+        "annealing_time": points[-1][0],
+        "anneal_schedule": points,
+        "reverse": points[0][1] == 1,
+        "reinitialize_state": reinit,
+    }
+
+
+def decode_initial_state(values: Any, *, active: list[int], num_qubits: int, vartype: str) -> dict[int, int]:
+    """The initial state of the ``active`` qubits from the client's list (one value per qubit of the
+    chip, 3 for an unused one); :class:`JobError` (400) for a wrong length, value or a used qubit
+    without a value.
+
+    >>> decode_initial_state([3, -1, 1, 3], active=[1, 2], num_qubits=4, vartype="ising")
+    {1: -1, 2: 1}
+    """
+    allowed = (-1, 1) if vartype == "ising" else (0, 1)
+    if not isinstance(values, list) or len(values) != num_qubits:
+        raise JobError(400, f"parameter initial_state must be a list of {num_qubits} values, one per qubit")
+    bad = next((v for v in values if v not in (*allowed, 3) or isinstance(v, bool)), None)
+    if bad is not None:
+        raise JobError(
+            400,
+            f"parameter initial_state has the value {bad!r}; allowed values: {allowed[0]}, {allowed[1]}, 3 (unused)",
+        )
+    unset = [q for q in active if values[q] == 3]
+    if unset:
+        raise JobError(400, f"parameter initial_state gives no value (3) to the problem's qubit(s) {unset[:5]}")
+    return {q: int(values[q]) for q in active}
+
+
 def run_problem(problem: Problem) -> dict:
     """The emulator's ``qp`` answer to ``problem`` (raises ``ValueError`` for a problem it refuses,
     e.g. coefficients outside the ranges with ``auto_scale`` off)."""
@@ -195,10 +251,17 @@ def run_problem(problem: Problem) -> dict:
     bqm = dimod.BinaryQuadraticModel.from_numpy_vectors(
         p.h, (u, v, p.j[keep]), 0.0, vartype, variable_order=p.active.tolist()
     )
+    anneal = (
+        {"annealing_time": run["annealing_time"]}
+        if run["anneal_schedule"] is None
+        else {"anneal_schedule": run["anneal_schedule"]}
+    )
+    if run["reverse"]:
+        anneal.update(initial_state=run["initial_state"], reinitialize_state=run["reinitialize_state"])
     ss = solver.sampler.sample(
         bqm,
         num_reads=run["num_reads"],
-        annealing_time=run["annealing_time"],
+        **anneal,
         seed=problem.seed,
         auto_scale=run["auto_scale"],
         answer_mode=run["answer_mode"],
@@ -211,6 +274,8 @@ def run_problem(problem: Problem) -> dict:
         num_active=len(p.active),
         programming_thermalization=run["programming_thermalization"],
         readout_thermalization=run["readout_thermalization"],
+        reverse=run["reverse"],
+        reinitialize_state=run["reinitialize_state"],
     )
     return encode_answer(
         solutions=ss.record.sample[rows][:, cols],
@@ -285,6 +350,10 @@ class ProblemStore:
             decoded = decode_problem(data, qubits=solver.qubits, couplers=solver.couplers)
         except ProblemDataError as exc:
             raise JobError(400, str(exc)) from None
+        if run["reverse"]:
+            run["initial_state"] = decode_initial_state(
+                params["initial_state"], active=decoded.active.tolist(), num_qubits=solver.num_qubits, vartype=ptype
+            )
         content = fingerprint(
             {
                 "solver": solver.identity,

@@ -17,7 +17,10 @@ thermalization defaults and ranges, ``problem_timing_data``, ``parameters``) and
 Its ``parameters`` are the ones the emulator honours, so the client refuses any other before
 submitting. The timing data are the August 2022 values dwave-cloud-client ships
 (``dwave.cloud.testing.mocks.qpu_problem_timing_data``); an answer's timing follows the same model,
-so ``Solver.estimate_qpu_access_time`` predicts it exactly. The annealing-time range is the
+so ``Solver.estimate_qpu_access_time`` predicts it exactly, for an ``anneal_schedule`` too (its
+last point's time is the anneal time, and a reverse anneal adds the timing data's
+``reverse_annealing_*`` deltas to the programming and to each read's delay; docs/qpu.md,
+"Anneal schedules"). The annealing-time range is the
 emulator's, 1 to 2000 µs, on every solver (Advantage's own starts at 0.5 µs).
 """
 
@@ -58,6 +61,9 @@ SOLVER_FIELDS = frozenset(
 PARAMETERS = {
     "num_reads": "Number of reads (anneals), within num_reads_range.",
     "annealing_time": "Anneal duration in microseconds, within annealing_time_range; sets the emulator's sweeps.",
+    "anneal_schedule": "Points [t us, s] of a piecewise-linear anneal (not with annealing_time); D-Wave's rules.",
+    "initial_state": "A reverse anneal's state: per qubit, -1/+1 (ising) or 0/1 (qubo), 3 for an unused one.",
+    "reinitialize_state": "Whether each read of a reverse anneal starts from initial_state (default true).",
     "answer_mode": "'histogram' (unique samples with counts, the default) or 'raw' (one row per read).",
     "auto_scale": "Rescale h and J into h_range and j_range by the largest coefficient (default true).",
     "max_answers": "At most this many answers: distinct samples in histogram mode, reads in raw mode.",
@@ -254,8 +260,13 @@ class EmulatedSolver:
         num_active: int,
         programming_thermalization: float | None,
         readout_thermalization: float | None,
+        reverse: bool = False,
+        reinitialize_state: bool = True,
     ) -> dict:
-        """An answer's ``timing``: the emulator's timing model with this solver's timing data."""
+        """An answer's ``timing``: the emulator's timing model with this solver's timing data
+        (``annealing_time``: a schedule's whole duration; a ``reverse`` anneal adds the timing
+        data's reverse-annealing deltas, with or without ``reinitialize_state``, as the client's
+        estimate does)."""
         t = self.timing_data
         pt = (
             t["default_programming_thermalization"]
@@ -263,12 +274,15 @@ class EmulatedSolver:
             else programming_thermalization
         )
         rt = t["default_readout_thermalization"] if readout_thermalization is None else readout_thermalization
+        with_reinit = "with" if reinitialize_state else "without"
+        ra_prog = t[f"reverse_annealing_{with_reinit}_reinit_prog_time_delta"] if reverse else 0.0
+        ra_delay = t[f"reverse_annealing_{with_reinit}_reinit_delay_time_delta"] if reverse else 0.0
         return timing_model(
             num_reads=num_reads,
             annealing_time_us=annealing_time,
             readout_time_us=readout_time_us(t, num_active),
-            delay_us=t["qpu_delay_time_per_sample"] + rt,
-            programming_time_us=t["typical_programming_time"] + pt,
+            delay_us=t["qpu_delay_time_per_sample"] + ra_delay + rt,
+            programming_time_us=t["typical_programming_time"] + ra_prog + pt,
         )
 
 

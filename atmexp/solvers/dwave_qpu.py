@@ -26,7 +26,11 @@ and each call's reads within ``num_reads_range`` and
 
 .. math::  (T_a + T_{rt}) \\cdot R + T_{pt} \\le \\max(\\texttt{problem\\_run\\_duration\\_range}),
 
-the rule of the client's ``max_num_reads``. The reads of a gauge (``num_reads / num_gauges``) that
+the rule of the client's ``max_num_reads`` (T_a: the schedule's whole duration). A ``schedule``
+other than ``linear`` is checked by :func:`atmexp.schedules.check_on` against the solver's own
+``annealing_time_range`` and ``max_anneal_schedule_points`` (docs/qpu.md, "Anneal schedules"),
+and sent as ``anneal_schedule`` instead of ``annealing_time``; a reverse one adds
+``reinitialize_state`` and the ``initial_state`` of every qubit of each chain. The reads of a gauge (``num_reads / num_gauges``) that
 exceed it are split over the fewest calls that fit, as evenly as possible (``split_reads``, on by
 default; off, the job is refused instead).
 
@@ -44,6 +48,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from atmexp.errors import UserError
+from atmexp.schedules import check_on, is_linear
 from atmexp.solvers.base import SOLVERS, EmbeddedSolverConfig, Solver, positive
 from atmexp.solvers.embedded import reads_per_call
 
@@ -129,8 +134,8 @@ class DWaveQpu(Solver):
     annealer = True
     opens_device = True
 
-    def __init__(self, cfg) -> None:
-        super().__init__(cfg)
+    def __init__(self, cfg, *, schedule=None) -> None:
+        super().__init__(cfg, schedule=schedule)
         self.device = None
         self.endpoint: str | None = None
 
@@ -220,6 +225,7 @@ class DWaveQpu(Solver):
                     f"embedding.target={match or 'device'}"
                 )
         self._check_limits(props)
+        self._check_schedule(props)
         graph = self.device.to_networkx_graph()
         self.target = Target(
             self.device.solver.name,
@@ -281,7 +287,7 @@ class DWaveQpu(Solver):
                 f"[{lo:g}, {hi:g}] us"
             )
         per_gauge = cfg.num_reads // max(1, cfg.num_gauges)
-        limit = self.device.solver.max_num_reads(annealing_time=cfg.anneal_time_us)
+        limit = self.device.solver.max_num_reads(annealing_time=self.anneal_duration_us())
         if limit < 1:
             pt = props.get("default_programming_thermalization", 0.0)
             rt = props.get("default_readout_thermalization", 0.0)
@@ -301,6 +307,20 @@ class DWaveQpu(Solver):
             )
         self.max_reads_per_call = limit
 
+    def _check_schedule(self, props: dict) -> None:
+        """The schedule against the solver's own limits (and that it takes one at all)."""
+        if is_linear(self.schedule):
+            return
+        name = self.device.solver.name
+        wanted = ["anneal_schedule", *(["initial_state", "reinitialize_state"] if self.reverse() else [])]
+        missing = [p for p in wanted if p not in self.device.parameters]
+        if missing:
+            raise UserError(
+                f"schedule={self.schedule.kind}: {name} does not take the parameter(s) {', '.join(missing)}; "
+                "use schedule=linear"
+            )
+        check_on(self.schedule, anneal_time_us=self.cfg.anneal_time_us, properties=props, solver=name)
+
     def tags(self):
         if self.device is None:
             return {}
@@ -318,7 +338,7 @@ class DWaveQpu(Solver):
 
     def parameters(self):
         params = {
-            "annealing_time": self.cfg.anneal_time_us,
+            **self.schedule_parameters(),
             "answer_mode": self.cfg.answer_mode,
             "auto_scale": self.cfg.auto_scale,
         }
@@ -339,13 +359,20 @@ class DWaveQpu(Solver):
         try:
             return float(
                 sum(
-                    solver.estimate_qpu_access_time(num_qubits, num_reads=r, annealing_time=self.cfg.anneal_time_us)
+                    solver.estimate_qpu_access_time(num_qubits, num_reads=r, **self._timing_parameters())
                     for r in self.calls()
                 )
             )
         except (KeyError, ValueError) as exc:  # a timing model this client does not know: no estimate
             logging.getLogger(__name__).warning("no QPU access time estimate for %s: %s", solver.name, exc)
             return None
+
+    def _timing_parameters(self) -> dict:
+        """The schedule as the client's timing model takes it."""
+        params = self.schedule_parameters()
+        if "anneal_schedule" in params and self.reverse():
+            params["initial_state"] = list((self.initial_state or {0: 1}).values())
+        return params
 
     def user_error(self, exc: BaseException) -> UserError | None:
         """What a failure while sampling means to the user, in one line (None: a bug)."""

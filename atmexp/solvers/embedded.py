@@ -8,12 +8,15 @@ chain-break method; optional spin-reversal gauges (dwave-preprocessing's
 that one device call cannot hold are split over several calls. The child's raw (physical) sample
 set is kept, so a run can be re-analysed later with another chain-break method, and so is what
 every call to the device reported (timing, problem id and label) with the auto-scaling of the
-problem it was sent (:class:`CallRecorder`).
+problem it was sent (:class:`CallRecorder`). A reverse anneal's logical initial state goes to the
+device on the chains (:func:`embed_initial_state`), as dwave-system's ``EmbeddingComposite``
+spreads it (docs/qpu.md, "Anneal schedules").
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 
 import dimod
@@ -134,6 +137,41 @@ class CallRecorder(_PassThrough):
         return None
 
 
+def embed_initial_state(
+    state: Mapping[Hashable, int], chains: Mapping[Hashable, tuple], *, vartype=dimod.BINARY
+) -> dict:
+    """The physical initial state, in SPIN: every qubit of variable v's chain gets v's value,
+    2·x_v − 1 for a BINARY ``state`` (x_v ∈ {0, 1}), s_v itself for a SPIN one (s_v = ±1).
+
+    >>> embed_initial_state({"a": 1, "b": 0}, {"a": (4, 0), "b": (7,)})
+    {4: 1, 0: 1, 7: -1}
+    """
+    vartype = dimod.as_vartype(vartype)
+    missing = [v for v in chains if v not in state]
+    if missing:
+        raise ValueError(f"the initial state has no value for the variable(s) {missing[:5]}")
+    out = {}
+    for v, chain in chains.items():
+        x = int(state[v])
+        allowed = (0, 1) if vartype is dimod.BINARY else (-1, 1)
+        if x not in allowed:
+            raise ValueError(f"the initial state of {v!r} is {x}, not one of {allowed}")
+        spin = 2 * x - 1 if vartype is dimod.BINARY else x
+        out.update({q: spin for q in chain})
+    return out
+
+
+class _WithParameters(_PassThrough):
+    """Adds fixed parameters (a physical initial state) to every call of its child."""
+
+    def __init__(self, child: dimod.Sampler, **extra):
+        super().__init__(child)
+        self.extra = extra
+
+    def sample(self, bqm, **parameters):
+        return self.child.sample(bqm, **parameters, **self.extra)
+
+
 def reads_per_call(total: int, limit: int) -> list[int]:
     """``total`` reads as the fewest calls of at most ``limit`` reads each, as evenly as possible.
 
@@ -193,15 +231,19 @@ def sample_embedded(
     gauge_seed: int = 0,
     max_reads_per_call: int | None = None,
     device_parameters: dict | None = None,
+    initial_state: Mapping | None = None,
 ) -> EmbeddedSamples:
     """Logical BINARY samples (with ``chain_break_fraction``), the raw physical ones, and the calls;
-    ``device_parameters`` go to every device call."""
+    ``device_parameters`` go to every device call, and so does ``initial_state`` (a logical BINARY
+    state) on the chains (:func:`embed_initial_state`)."""
     from dwave.system import FixedEmbeddingComposite
 
     spin = bqm.spin if bqm.vartype is dimod.BINARY else bqm
     params = dict(device_parameters or {}, num_reads=num_reads)
     calls = CallRecorder(child)
     device: dimod.Sampler = calls
+    if initial_state is not None:
+        device = _WithParameters(device, initial_state=embed_initial_state(initial_state, chains))
     if max_reads_per_call is not None:
         device = _SplitReads(device, max_reads=max_reads_per_call)
     if num_gauges:

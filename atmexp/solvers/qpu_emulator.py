@@ -48,11 +48,23 @@ class QpuEmulator(Solver):
 
     @classmethod
     def check(cls, cfg, root):
-        super().check(cfg, root)
         try:
             EmulatorSettings(**settings_of(cfg))
         except ValueError as exc:  # the message starts with the field's name
             raise UserError(f"solver.{exc}") from None
+        super().check(cfg, root)  # after the settings: it builds the emulator to read its limits
+
+    @classmethod
+    def schedule_properties(cls, cfg):
+        """The emulator's own properties (those of a one-qubit chip with this config's settings)."""
+        import networkx as nx
+
+        from atmexp.solvers.emulator import QpuEmulatorSampler
+
+        chip = QpuEmulatorSampler(
+            nx.empty_graph(1), topology_type="chimera", topology_shape=[1, 1, 4], **settings_of(cfg)
+        )
+        return chip.properties
 
     def sampler(self, target):
         from atmexp.solvers.emulator import QpuEmulatorSampler
@@ -66,7 +78,8 @@ class QpuEmulator(Solver):
         )
 
     def parameters(self):
-        return {"annealing_time": self.cfg.anneal_time_us}
+        """``annealing_time``, or the schedule's ``anneal_schedule`` (and ``reinitialize_state``)."""
+        return self.schedule_parameters()
 
     def sweeps_per_read(self, info):
         """Sweeps of the embedded problem (every qubit and every cluster) per anneal."""

@@ -79,6 +79,7 @@ def sample(
                 gauge_seed=cfg.seed,
                 max_reads_per_call=solver.max_reads_per_call,
                 device_parameters=params,
+                initial_state=solver.initial_state if solver.reverse() else None,
             )
         except Exception as exc:
             err = solver.user_error(exc)

@@ -4,10 +4,15 @@ instance → QUBO (in the configured encoding) → exact reference → embedding
 each a plain stage function; this task only wires them together, caches what is expensive and
 hands the results to the run recorder. ``task.compare_targets`` embeds the same QUBO on further
 hardware graphs and logs their sizes beside the sampled target's (``physical_qubits_<target>``).
+The run records its anneal schedule (``schedule.json``, the param ``schedule_points``, the metric
+``schedule_duration_us`` and the tag ``schedule``); a reverse anneal starts from the initial state
+of ``schedule.initial_state``'s source (:func:`~atmexp.tasks.stages.make_initial_state`, metric
+``initial_state_energy``; docs/qpu.md, "Anneal schedules").
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import time
@@ -30,11 +35,19 @@ from atmexp.metrics.evaluate import Bootstrap, evaluate
 from atmexp.models import MODELS, problem_model_name
 from atmexp.qubo import c_max
 from atmexp.qubo.model import Qubo
+from atmexp.schedules import build, is_linear, is_reverse, kind_of
 from atmexp.solvers.base import SOLVERS
 from atmexp.solvers.sampling import Samples, sample
 from atmexp.tasks import TASKS
 from atmexp.tasks.inputs import log_instance
-from atmexp.tasks.stages import make_embedding, make_qubo, make_reference, make_target_for
+from atmexp.tasks.stages import (
+    INITIAL_STATES,
+    make_embedding,
+    make_initial_state,
+    make_qubo,
+    make_reference,
+    make_target_for,
+)
 
 if TYPE_CHECKING:
     from atmexp.tracking.run import RunRecorder
@@ -64,6 +77,11 @@ class PipelineConfig(ExactTaskConfig):
 def check(cfg, root) -> None:
     for name in cfg.compare_targets:
         check_choice("task.compare_targets[]", name, TARGETS)
+    schedule = getattr(root, "schedule", None)
+    if not is_linear(schedule):
+        kind_of(schedule).check(schedule, root)  # its own rules first (they run again with its group)
+        if is_reverse(build(schedule, anneal_time_us=root.solver.anneal_time_us)):
+            INITIAL_STATES.check(schedule.initial_state)
     SOLVERS.get(root.solver.name).preflight(root.solver)  # no credentials, no run
 
 
@@ -285,7 +303,7 @@ def run(cfg, rec: RunRecorder, *, solver=None) -> dict[str, float]:
     that a device that refuses the job leaves no run behind); opened and closed here when not given."""
     if solver is not None:
         return _run(cfg, rec, solver)
-    solver = SOLVERS.get(cfg.solver.name)(cfg.solver)
+    solver = SOLVERS.get(cfg.solver.name)(cfg.solver, schedule=getattr(cfg, "schedule", None))
     try:
         solver.open(embedding=cfg.embedding)
         return _run(cfg, rec, solver)
@@ -298,6 +316,16 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
     cache = DiskCache(cfg.cache_dir)
     emb_cfg = cfg.embedding
     rec.set_tags({"device_kind": solver.device_kind, "solver": solver.name, **solver.tags()})
+    schedule = solver.schedule_record() if solver.annealer else None
+    if schedule is not None:
+        rec.log_params({"schedule_points": json.dumps(schedule["points"])})
+        rec.log_json(schedule, "schedule.json")
+        log.info(
+            "schedule %s: %s, %.6g us in all",
+            schedule["kind"],
+            " ".join(f"({t:g}, {s:g})" for t, s in schedule["points"]),
+            schedule["duration_us"],
+        )
 
     with timer("instance"):
         instance = make_instance(cfg.instance, cfg.dataset, cache)
@@ -349,6 +377,19 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
         target_removed_qubits=str(len(target.removed)),
     )
     record.values.update(_embedding_metrics(embedding))
+    if schedule is not None:
+        record.tags["schedule"] = schedule["kind"]
+        record.values["schedule_duration_us"] = schedule["duration_us"]
+    if solver.reverse():
+        with timer("initial_state"):
+            solver.initial_state = make_initial_state(qubo, reference, cfg)
+        record.tags["initial_state"] = cfg.schedule.initial_state
+        record.values["initial_state_energy"] = float(qubo.bqm.energy(solver.initial_state))
+        log.info(
+            "reverse anneal from the %s state, energy %.6g",
+            cfg.schedule.initial_state,
+            record.values["initial_state_energy"],
+        )
 
     chain_strength = None
     if embedding.ok:

@@ -1,5 +1,5 @@
 """The pipeline's stages built from a run's config: encoding, grid, model problem, QUBO, exact
-reference, hardware target and embedding.
+reference, hardware target, embedding, and a reverse anneal's initial state.
 
 Every task builds them here, so that a config means the same problem, QUBO, reference and target
 in every task.
@@ -13,6 +13,13 @@ from atmexp.exact.reference import Reference, resolve_reference
 from atmexp.instances.instance import Instance
 from atmexp.qubo.encodings import ENCODINGS, Encoding
 from atmexp.qubo.model import DelayGrid, Qubo, build_qubo
+from atmexp.registry import Registry
+
+#: Where a reverse anneal's initial state comes from (``schedule.initial_state``): each a function
+#: ``(qubo, reference, cfg) → {variable: 0/1}``, the best read of its source on the logical QUBO.
+INITIAL_STATES = Registry("initial-state source", key="schedule.initial_state")
+#: Reads of ``sa`` and ``steepest_descent`` whose best is the initial state.
+SOURCE_READS = 100
 
 
 def make_encoding(cfg) -> Encoding:
@@ -89,3 +96,75 @@ def make_embedding(qubo: Qubo, emb_cfg, target: Target, cache: DiskCache):
         cache=cache if emb_cfg.cache else None,
         progress=True,
     )
+
+
+def make_initial_state(qubo: Qubo, reference: Reference, cfg) -> dict:
+    """A reverse anneal's logical initial state (BINARY) from ``schedule.initial_state``'s source
+    (docs/qpu.md, "Anneal schedules")."""
+    source = INITIAL_STATES.get(cfg.schedule.initial_state)
+    state = source(qubo, reference, cfg)
+    return {v: int(state[v]) for v in qubo.bqm.variables}
+
+
+@INITIAL_STATES.register("exact")
+def _exact(qubo: Qubo, reference: Reference, cfg) -> dict:
+    """The exact delay optimum's bits (the certified reference)."""
+    from atmexp.errors import UserError
+
+    if reference.delays is None:
+        raise UserError(
+            f"schedule.initial_state=exact: the exact stage found no optimum ({reference.status}); "
+            "use schedule.initial_state=sa or steepest_descent"
+        )
+    return dict(qubo.assignment(reference.delays))
+
+
+def _best(sampleset) -> dict:
+    return dict(sampleset.first.sample)
+
+
+@INITIAL_STATES.register("sa")
+def _sa(qubo: Qubo, reference: Reference, cfg) -> dict:
+    """The lowest-energy of :data:`SOURCE_READS` reads of dwave-samplers' simulated annealing,
+    seeded by ``solver.seed``."""
+    from dwave.samplers import SimulatedAnnealingSampler
+
+    return _best(SimulatedAnnealingSampler().sample(qubo.bqm, num_reads=SOURCE_READS, seed=cfg.solver.seed))
+
+
+@INITIAL_STATES.register("steepest_descent")
+def _steepest_descent(qubo: Qubo, reference: Reference, cfg) -> dict:
+    """The lowest-energy of :data:`SOURCE_READS` steepest descents from random states, seeded by
+    ``solver.seed``."""
+    from dwave.samplers import SteepestDescentSolver
+
+    return _best(SteepestDescentSolver().sample(qubo.bqm, num_reads=SOURCE_READS, seed=cfg.solver.seed))
+
+
+@INITIAL_STATES.register("run")
+def _run(qubo: Qubo, reference: Reference, cfg) -> dict:
+    """The read of run ``schedule.run_id``'s ``samples.json.gz`` lowest in this QUBO's energy (the
+    run must have sampled a QUBO over the same variables)."""
+    import gzip
+    import json
+
+    import dimod
+
+    from atmexp.errors import UserError
+    from atmexp.tracking.artifacts import fetch_run
+
+    run_id = cfg.schedule.run_id
+    try:
+        snap = fetch_run(cfg.tracking.uri, run_id, ["samples.json.gz"])
+    except UserError:
+        raise UserError(f"schedule.run_id={run_id!r}: no such run in {cfg.tracking.uri}") from None
+    if "samples.json.gz" not in snap.files:
+        raise UserError(f"schedule.run_id={run_id}: that run has no samples.json.gz to take the initial state from")
+    samples = dimod.SampleSet.from_serializable(json.loads(gzip.decompress(snap.files["samples.json.gz"].read_bytes())))
+    if set(samples.variables) != set(qubo.bqm.variables):
+        raise UserError(
+            f"schedule.run_id={run_id}: that run sampled other variables ({len(samples.variables)}) than this "
+            f"QUBO's ({qubo.bqm.num_variables}): its state cannot start this anneal"
+        )
+    best = samples.record.sample[int(qubo.bqm.energies(samples).argmin())]
+    return dict(zip(samples.variables, best.tolist()))

@@ -81,10 +81,32 @@ fixed schedule), so at fixed β the anneal samples the Boltzmann distribution of
 the emulator is a thermal sampler of the programmed problem, which is the standard classical model
 of a QPU at freeze-out. How its chains break at weak J_F compared with what is known of hardware,
 and how much of p the chain-break repair contributes (``success_probability_unrepaired``), is in
-``docs/emulator.md``. Spin-vector Monte Carlo (Shin, Smith, Smolin and Vazirani) with the same
-cluster moves is the alternative; it needs the annealing schedule A(s), B(s) of the device, which
-it would be guessing here, and continuous-angle updates that cost more per move, for no effect on
-the control-path precision that this emulator exists to reproduce.
+``docs/emulator.md``.
+
+Schedules
+---------
+A call with ``anneal_schedule`` ([t µs, s] points, Ocean's form; checked by
+:func:`atmexp.schedules.validate.check_schedule` against the sampler's properties) is run through
+the published annealing functions A(s), B(s) of ``annealing_functions`` (default DW_2000Q_6,
+:mod:`atmexp.schedules.functions`) at ``temperature_mk`` (12 mK, k_B·T ≈ 0.25 GHz·h), as
+:mod:`.schedule` derives: sweep k at β_k = B(s_k)/(2 k_B T), and the sweeps spread in time with
+density ``sweeps_per_us`` · A/(A + B), so that spins and chains stop moving where the device's A/B
+falls to 0; a pause thermalises at fixed β before freeze-out and does nothing after it. The cluster
+moves, the control errors, auto-scaling and the timing model are unchanged. Without a schedule
+the geometric ramp above stays the default (``beta_schedule="geometric"``): the A/B-following
+dynamics, run on the default linear anneal (``beta_schedule="device"``), keep the behaviours the
+study's figures need but move the default run's p out of its bootstrap interval (measured in
+docs/emulator.md).
+
+A reverse schedule (from s = 1) needs ``initial_state``: each read starts from it
+(``reinitialize_state=True``) or from the previous read's final state (``False``; the reads then
+run one after another). The timing model charges the schedule's whole duration (its last t).
+
+``dynamics`` selects cross-check backends from dwave-samplers (:mod:`.backends`): spin-vector Monte
+Carlo (``svmc``; Shin, Smith, Smolin and Vazirani), SVMC with transverse-field-dependent angle
+moves (``svmc_tf``) and path-integral SQA (``sqa``), all fed H_p = B/(2 k_B T), H_d = A/(2 k_B T)
+on the same schedule, with the same auto-scaling, control errors (one draw per programming) and
+timing, and no cluster moves.
 
 Implementation
 --------------
@@ -108,13 +130,15 @@ Modules
 - :mod:`.model`: auto-scaling, the programmed precision, the clusters and the update order;
 - :mod:`.compiled`, :mod:`.kernel_numba` (and :mod:`.gaussian`, its field errors): the compiled
   anneal; :mod:`.kernel_numpy`: the numpy reference;
+- :mod:`.schedule`: a schedule s(t) into sweeps through A(s), B(s); :mod:`.backends`: the
+  dwave-samplers dynamics;
 - :mod:`.timing`: the timing model, ``info["timing"]``;
 - :mod:`.sampler`: :class:`QpuEmulatorSampler`.
 
 Timing
 ------
 As a QPU reports it (:mod:`.timing`): t_sampling = R (T_a + T_r + T_d) for R reads and
-t_access = T_p + t_sampling, with the DW_2000Q_6 problem-timing data as defaults. Network and
+t_access = T_p + t_sampling (T_a: ``annealing_time`` or the schedule's duration), with the DW_2000Q_6 problem-timing data as defaults. Network and
 post-processing overheads are not modelled (reported as 0).
 
 Every sample set carries ``info["timing"]`` and ``info["emulator"]`` (all settings, the

@@ -10,6 +10,7 @@ changes a sample.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
@@ -73,6 +74,8 @@ def anneal_compiled(
     seq: np.random.SeedSequence,
     num_threads: int | None,
     finish: Callable[[int, np.ndarray], None] | None = None,
+    initial: np.ndarray | None = None,
+    chained: bool = False,
 ) -> tuple[np.ndarray, int]:
     """Final states (num_reads × n, int8, internal order) from the compiled kernel, and the threads
     used. Batches of at most ``batch_size`` reads of one programming run on a thread pool; every
@@ -80,7 +83,12 @@ def anneal_compiled(
     the batching nor the thread count changes a sample. ``finish(first, rows)``, if given, is
     called in the worker thread on each kernel call's rows (a view of the result, which it may
     change in place) as soon as they are final: the GIL-bound work per read then overlaps the
-    other threads' anneal instead of following it."""
+    other threads' anneal instead of following it.
+
+    ``initial`` (n ±1 spins, internal order), if given, is every read's starting state instead of
+    random spins (their random streams are drawn as without it). With ``chained`` each read
+    instead starts from the previous read's final state (the first from ``initial``): the reads
+    then run one after another, one per kernel call, on one thread."""
     # imported here: numba's import (and its CPU target set by atmexp._numba) only where it runs
     from atmexp._numba import SIMD_LANES
     from atmexp.solvers.emulator import kernel_numba as kern
@@ -101,6 +109,8 @@ def anneal_compiled(
 
     betas = np.ascontiguousarray(betas, dtype=np.float64)
     out = np.empty((num_reads, n), dtype=np.int8)
+    # the state the next read starts from when chained (``finish`` may change ``out`` in place)
+    start = None if initial is None else np.asarray(initial, np.float32).copy()
 
     def run(group: list[tuple[int, int, int]]) -> None:
         # every batch's reads padded to whole SIMD registers (the padding lanes annealed and
@@ -117,6 +127,8 @@ def anneal_compiled(
             for lo, hi, read0 in ((a, a + reads, first), (a + reads, b, _PAD_READ + first)):
                 if hi > lo:
                     kern.start_batch(key_reads, read0, S, H, lo, hi, model.h, sigma_h, h_call is not None, *gens)
+                    if start is not None:
+                        S[:n, lo:hi] = start[:, None]
         scratch = _aligned((3, R))
         if group[0][2] >= 0:
             J = np.stack([couplings(programming) for _, _, programming in group])
@@ -129,13 +141,15 @@ def anneal_compiled(
             kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
         for (first, reads, _), a in zip(group, seg[:-1]):
             out[first : first + reads] = S[:n, a : a + reads].T
+        if chained:
+            start[:] = S[:n, seg[-2] + group[-1][1] - 1]
         if finish is not None:  # a group's batches are consecutive reads
             first, stop = group[0][0], group[-1][0] + group[-1][1]
             finish(first, out[first:stop])
 
-    batches = _batches(num_reads, s)
-    threads = max(1, min(num_threads or usable_cores(), len(batches)))
-    groups = _groups(batches, threads=threads, per_read=s.noise_refresh == "read")
+    batches = _batches(num_reads, dataclasses.replace(s, batch_size=1) if chained else s)
+    threads = 1 if chained else max(1, min(num_threads or usable_cores(), len(batches)))
+    groups = _groups(batches, threads=threads, per_read=chained or s.noise_refresh == "read")
     if threads == 1:
         for group in groups:
             run(group)

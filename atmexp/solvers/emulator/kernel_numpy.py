@@ -163,8 +163,16 @@ def anneal(
     reads_per_programming: int,
     batch_size: int,
     rng: np.random.Generator,
+    initial: np.ndarray | None = None,
+    chained: bool = False,
 ) -> np.ndarray:
-    """Final states, (num_reads × n) int8 in internal order."""
+    """Final states, (num_reads × n) int8 in internal order. Each read starts from ``initial``
+    (n ±1 spins, internal order) when given, else from random spins (drawn either way, so the
+    stream is the same); with ``chained``, from the previous read's final state (the first read
+    from ``initial``), one read per batch."""
+    if chained:
+        batch_size = 1
+    start_state = None if initial is None else np.asarray(initial, np.float32).copy()
     n, E = len(model.h), len(model.j)
     out = np.empty((num_reads, n), dtype=np.int8)
     h_static = None
@@ -193,8 +201,12 @@ def anneal(
             S = rng.integers(0, 2, size=(n, R), dtype=np.int8).astype(np.float32)
             S *= 2.0
             S -= 1.0
+            if start_state is not None:
+                S[:] = start_state[:, None]
             _run_batch(model, S, hn, shared, jn, betas, rng.bit_generator)
             out[first : first + R] = S.T
+            if chained:
+                start_state = S[:, -1].copy()
     return out
 
 

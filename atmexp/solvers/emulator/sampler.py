@@ -11,11 +11,20 @@ import dimod
 import networkx as nx
 import numpy as np
 
+from atmexp.schedules.functions import annealing_functions
+from atmexp.schedules.validate import check_schedule
 from atmexp.solvers.emulator import kernel_numpy
+from atmexp.solvers.emulator.backends import anneal_backend
 from atmexp.solvers.emulator.compiled import anneal_compiled
 from atmexp.solvers.emulator.model import OrderedModel, auto_scale_factor, order_model, precision
+from atmexp.solvers.emulator.schedule import Path, Sweeps, linear_path, path_of, thermal_sweeps, uniform_sweeps
 from atmexp.solvers.emulator.settings import EmulatorSettings
-from atmexp.solvers.emulator.timing import ANNEALING_TIME_RANGE_US, DEFAULT_ANNEALING_TIME_US, timing_model
+from atmexp.solvers.emulator.timing import (
+    ANNEALING_TIME_RANGE_US,
+    DEFAULT_ANNEALING_TIME_US,
+    MAX_ANNEAL_SCHEDULE_POINTS,
+    timing_model,
+)
 
 # A ValueError subclass: what dimod structured samplers raise for a variable or edge off the graph.
 StructureError = dimod.exceptions.BinaryQuadraticModelStructureError
@@ -99,12 +108,22 @@ def _anneal_numba(
     seq: np.random.SeedSequence,
     num_threads: int | None,
     histogram: bool,
+    initial: np.ndarray | None,
+    chained: bool,
 ) -> Annealed:
     """The compiled anneal (:mod:`atmexp.solvers.emulator.compiled`), each kernel call's rows
     finished (vartype, energies, histogram keys) in its worker thread."""
     per_batch = _PerBatch(bqm, model.labels, num_reads=num_reads, histogram=histogram)
     states, threads = anneal_compiled(
-        model, num_reads=num_reads, betas=betas, settings=settings, seq=seq, num_threads=num_threads, finish=per_batch
+        model,
+        num_reads=num_reads,
+        betas=betas,
+        settings=settings,
+        seq=seq,
+        num_threads=num_threads,
+        finish=per_batch,
+        initial=initial,
+        chained=chained,
     )
     return states, threads, per_batch
 
@@ -119,6 +138,8 @@ def _anneal_numpy(
     seq: np.random.SeedSequence,
     num_threads: int | None,
     histogram: bool,
+    initial: np.ndarray | None,
+    chained: bool,
 ) -> Annealed:
     """The numpy reference anneal (:mod:`atmexp.solvers.emulator.kernel_numpy`), on one thread."""
     s = settings
@@ -133,10 +154,51 @@ def _anneal_numpy(
         reads_per_programming=s.reads_per_programming,
         batch_size=s.batch_size,
         rng=rng,
+        initial=initial,
+        chained=chained,
     )
     if bqm.vartype is dimod.BINARY:
         states = (states + 1) // 2
     return states, 1, None
+
+
+def _initial_spins(initial_state: Mapping, variables: list, vartype) -> np.ndarray:
+    """``initial_state`` (variable → ±1, or 0/1 for a BINARY model) as ±1 int8 in ``variables``'
+    order; ``ValueError`` for a missing variable or a value of the wrong vartype."""
+    allowed = (0, 1) if vartype is dimod.BINARY else (-1, 1)
+    out = np.empty(len(variables), np.int8)
+    for k, x in enumerate(variables):
+        if x not in initial_state:
+            raise ValueError(f"initial_state has no value for variable {x!r}")
+        value = initial_state[x]
+        if value not in allowed:
+            raise ValueError(f"initial_state[{x!r}] = {value!r}; a {vartype.name} model takes {allowed}")
+        out[k] = 2 * int(value) - 1 if vartype is dimod.BINARY else int(value)
+    return out
+
+
+def _schedule_info(
+    anneal_schedule,
+    path: Path,
+    sweeps: Sweeps | None,
+    settings: EmulatorSettings,
+    reverse: bool,
+    reinitialize_state: bool,
+) -> dict:
+    """What ``info["emulator"]`` records of the anneal's path and of the sweeps it became."""
+    out = {
+        "dynamics": settings.dynamics,
+        "anneal_schedule": None if anneal_schedule is None else [[float(t), float(s)] for t, s in anneal_schedule],
+        "anneal_duration_us": path.duration,
+        "reverse_anneal": reverse,
+        "reinitialize_state": bool(reinitialize_state) if reverse else None,
+        "beta_schedule": "geometric" if sweeps is None else "annealing_functions",
+    }
+    if sweeps is not None:
+        out["annealing_functions"] = settings.annealing_functions
+        out["temperature_mk"] = settings.temperature_mk
+        out["last_sweep_s"] = float(sweeps.s[-1]) if len(sweeps) else None
+    return out
 
 
 @dataclass(frozen=True)
@@ -205,6 +267,8 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             "j_range": list(self.settings.j_range),
             "annealing_time_range": list(ANNEALING_TIME_RANGE_US),
             "default_annealing_time": DEFAULT_ANNEALING_TIME_US,
+            "max_anneal_schedule_points": MAX_ANNEAL_SCHEDULE_POINTS,
+            "annealing_functions": self.settings.annealing_functions,
             "default_programming_thermalization": self.settings.programming_thermalization_us,
             "default_readout_thermalization": self.settings.readout_thermalization_us,
             "num_reads_range": [1, 10**7],
@@ -213,6 +277,11 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             "parameters": {
                 "num_reads": "Number of reads (anneals), a positive integer.",
                 "annealing_time": "Anneal duration in microseconds; sets the number of sweeps.",
+                "anneal_schedule": "Anneal schedule as [t µs, s] points (not with annealing_time); "
+                "run through the device's A(s), B(s).",
+                "initial_state": "Initial state of a reverse anneal: variable -> spin (0/1 for BINARY models).",
+                "reinitialize_state": "Reverse anneal: start every read from initial_state (True) "
+                "or from the previous read's final state (False).",
                 "seed": "Seed of this call's randomness (control errors, dynamics).",
                 "chains": "Physical-qubit chains to use as clusters (default: found from the couplings).",
                 "auto_scale": "Rescale h and J into h_range and j_range by the largest coefficient.",
@@ -224,6 +293,9 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         self._parameters = {
             "num_reads": ["num_reads_range"],
             "annealing_time": ["annealing_time_range", "default_annealing_time"],
+            "anneal_schedule": ["max_anneal_schedule_points", "annealing_time_range"],
+            "initial_state": [],
+            "reinitialize_state": [],
             "seed": [],
             "chains": [],
             "auto_scale": [],
@@ -277,6 +349,9 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         *,
         num_reads: int = 1,
         annealing_time: float | None = None,
+        anneal_schedule: Sequence[Sequence[float]] | None = None,
+        initial_state: Mapping | None = None,
+        reinitialize_state: bool = True,
         seed: int | None = None,
         chains: Iterable[Iterable] | Mapping | None = None,
         auto_scale: bool = True,
@@ -286,20 +361,25 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
     ) -> dimod.SampleSet:
         """Anneal ``bqm`` (physical qubits, SPIN or BINARY) ``num_reads`` times.
 
+        ``anneal_schedule`` ([t µs, s] points, not with ``annealing_time``, as on a QPU) is checked
+        by :func:`atmexp.schedules.validate.check_schedule` against :attr:`properties` and run
+        through the device's A(s), B(s) (*Schedules* in :mod:`atmexp.solvers.emulator`). A reverse
+        schedule (from s = 1) needs ``initial_state`` (every variable of ``bqm`` → ±1, or 0/1 for
+        a BINARY model); each read starts from it (``reinitialize_state=True``) or from the
+        previous read's final state (``False``).
+
         Returns samples in ``bqm``'s vartype with its energies (unscaled, noiseless), sorted by
         energy when ``answer_mode="histogram"``. Raises ``ValueError`` for a variable or
-        interaction not on the hardware graph, an out-of-range parameter, or (with
-        ``auto_scale=False``) a coefficient outside ``h_range``/``j_range``.
+        interaction not on the hardware graph, an out-of-range parameter, a schedule that breaks
+        a rule (``ScheduleError``), or (with ``auto_scale=False``) a coefficient outside
+        ``h_range``/``j_range``.
         """
         t_wall = time.perf_counter()
         s = self.settings
         num_reads = int(num_reads)
         if num_reads < 1:
             raise ValueError(f"num_reads must be >= 1, not {num_reads}")
-        annealing_time = DEFAULT_ANNEALING_TIME_US if annealing_time is None else float(annealing_time)
-        lo, hi = ANNEALING_TIME_RANGE_US
-        if not lo <= annealing_time <= hi:
-            raise ValueError(f"annealing_time must be in [{lo}, {hi}] µs, not {annealing_time}")
+        path = self._path(annealing_time, anneal_schedule, initial_state)
         if answer_mode not in ("histogram", "raw"):
             raise ValueError(f"answer_mode must be histogram or raw, not {answer_mode!r}")
         spin = bqm if bqm.vartype is dimod.SPIN else bqm.change_vartype(dimod.SPIN, inplace=False)
@@ -315,22 +395,48 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 j.size and (j.min() < s.j_range[0] or j.max() > s.j_range[1])
             ):
                 raise ValueError("coefficients outside h_range/j_range with auto_scale=False")
+        start = None if initial_state is None else _initial_spins(initial_state, variables, bqm.vartype)
+        chained = start is not None and not reinitialize_state
 
         chains_idx = None
         if chains is not None:
             chains_idx = self._chain_indices(spin, chains)
 
         seq = np.random.SeedSequence(seed) if seed is not None else self._seed_seq.spawn(1)[0]
-        num_sweeps = self.num_sweeps(annealing_time)
-        b0, b1 = s.beta_range
-        betas = np.geomspace(b0, b1, num_sweeps) if num_sweeps > 1 else np.array([b1])
+        sweeps = self._sweeps(path, given=anneal_schedule is not None)
+        if sweeps is None:  # the standard anneal's geometric ramp (*Dynamics*)
+            num_sweeps = self.num_sweeps(path.duration)
+            b0, b1 = s.beta_range
+            betas = np.geomspace(b0, b1, num_sweeps) if num_sweeps > 1 else np.array([b1])
+        else:
+            betas, num_sweeps = sweeps.betas, len(sweeps)
 
         kernel = _KERNELS[s.kernel]
-        if spin.num_variables:
+        model, threads, per_batch = None, 0, None
+        if spin.num_variables and s.dynamics != "thermal":
+            states = anneal_backend(
+                (h * scale).astype(np.float64),
+                u0.astype(np.int64),
+                v0.astype(np.int64),
+                (j * scale).astype(np.float64),
+                num_reads=num_reads,
+                sweeps=sweeps,
+                settings=s,
+                seq=seq,
+                initial=start,
+                chained=chained,
+            )
+            if bqm.vartype is dimod.BINARY:
+                states = (states + 1) // 2
+            labels, threads = variables, 1
+        elif spin.num_variables:
             model = order_model(
                 variables, h, u0, v0, j, scale=scale, chains_idx=chains_idx, settings=s, colour=kernel.colour
             )
             labels = model.labels
+            if start is not None and labels != variables:  # in the model's update order
+                position = {x: k for k, x in enumerate(variables)}
+                start = start[[position[x] for x in labels]]
             states, threads, per_batch = kernel.anneal(
                 model,
                 bqm,
@@ -340,9 +446,11 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 seq=seq,
                 num_threads=self.num_threads,
                 histogram=answer_mode == "histogram",
+                initial=start,
+                chained=chained,
             )
         else:
-            model, states, labels, threads, per_batch = None, np.zeros((num_reads, 0), np.int8), [], 0, None
+            states, labels = np.zeros((num_reads, 0), np.int8), []
         occurrences = np.ones(num_reads, dtype=np.int64)
         if answer_mode == "histogram" and num_reads > 1:
             first, occurrences = _histogram(states) if per_batch is None else _histogram_of_keys(per_batch.keys)
@@ -352,11 +460,13 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         else:
             energies = bqm.energies((states, labels)) if per_batch is None else per_batch.energies
 
+        reinitialize = s.reinitialize_time_us if start is not None and reinitialize_state else 0.0
         timing = timing_model(
             num_reads=num_reads,
-            annealing_time_us=annealing_time,
+            annealing_time_us=path.duration,
             readout_time_us=s.readout_time_us,
             delay_us=s.delay_between_reads_us
+            + reinitialize
             + (s.readout_thermalization_us if readout_thermalization is None else float(readout_thermalization)),
             programming_time_us=s.programming_time_us
             + (
@@ -377,13 +487,14 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 "auto_scale_factor": float(scale),
                 **programmed,
                 "num_sweeps": num_sweeps,
+                **_schedule_info(anneal_schedule, path, sweeps, s, start is not None, reinitialize_state),
                 "num_qubits": spin.num_variables,
                 "num_couplers": spin.num_interactions,
                 "num_clusters": num_clusters,
                 "max_cluster_size": model.max_cluster_size if model else 0,
                 "clustered_qubits": model.clustered_qubits if model else 0,
                 "clusters_from": "chains" if chains is not None else "couplings",
-                "sweep_order": kernel.sweep_order,
+                "sweep_order": kernel.sweep_order if s.dynamics == "thermal" else f"dwave-samplers {s.dynamics}",
                 "num_spin_colours": len(model.class_bounds) - 1 if model else 0,
                 "num_cluster_colours": len(model.cluster_class_sizes) if model else 0,
                 "kernel": s.kernel,
@@ -408,6 +519,35 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         return dimod.SampleSet.from_samples(
             (states, labels), vartype=bqm.vartype, energy=energies, num_occurrences=occurrences, info=info
         )
+
+    def _path(self, annealing_time, anneal_schedule, initial_state) -> Path:
+        """The anneal's s(t): the schedule given (checked against :attr:`properties`), else the
+        linear anneal of ``annealing_time`` (default 20 µs)."""
+        if anneal_schedule is None:
+            if initial_state is not None:
+                raise ValueError("initial_state is for a reverse anneal: pass an anneal_schedule that starts at s = 1")
+            annealing_time = DEFAULT_ANNEALING_TIME_US if annealing_time is None else float(annealing_time)
+            lo, hi = ANNEALING_TIME_RANGE_US
+            if not lo <= annealing_time <= hi:
+                raise ValueError(f"annealing_time must be in [{lo}, {hi}] µs, not {annealing_time}")
+            return linear_path(annealing_time)
+        if annealing_time is not None:
+            raise ValueError("annealing_time and anneal_schedule are mutually exclusive")
+        check_schedule(anneal_schedule, properties=self.properties, initial_state=initial_state is not None)
+        return path_of(anneal_schedule)
+
+    def _sweeps(self, path: Path, *, given: bool) -> Sweeps | None:
+        """The sweeps of ``path`` through the device's A(s), B(s) (:mod:`.schedule`); None where
+        the thermal dynamics keeps its geometric ramp (no schedule ``given`` and
+        ``beta_schedule="geometric"``)."""
+        s = self.settings
+        functions = annealing_functions(s.annealing_functions)
+        options = dict(sweeps_per_us=s.sweeps_per_us, kt_ghz=s.kt_ghz, min_sweeps=s.min_sweeps)
+        if s.dynamics != "thermal":
+            return uniform_sweeps(path, functions, **options)
+        if given or s.beta_schedule == "device":
+            return thermal_sweeps(path, functions, **options)
+        return None
 
     @staticmethod
     def _chain_indices(spin: dimod.BinaryQuadraticModel, chains) -> list[np.ndarray]:

@@ -28,6 +28,21 @@ Defaults and why
   it only sets speed and memory (about 8·qubits·batch_size bytes per batch). The numpy kernel's
   samples depend on it.
 - ``kernel = "numba"``: see *Implementation* in :mod:`atmexp.solvers.emulator`.
+- ``dynamics = "thermal"``: the emulator's own Metropolis sampler with cluster moves; ``svmc``,
+  ``svmc_tf`` and ``sqa`` run dwave-samplers' spin-vector Monte Carlo (plain and with
+  transverse-field-dependent moves) and path-integral SQA as cross-check backends, with the same
+  auto-scaling, control errors and timing but no cluster moves (*Schedules* in
+  :mod:`atmexp.solvers.emulator`, docs/emulator.md).
+- ``beta_schedule = "geometric"``: the thermal dynamics of a call with no ``anneal_schedule``
+  keeps the geometric β ramp over ``beta_range``; ``"device"`` runs it as the schedule
+  [[0, 0], [annealing_time, 1]] through the device's A(s), B(s), as every ``anneal_schedule`` is
+  run. The default is measured in docs/emulator.md.
+- ``annealing_functions = "DW_2000Q_6"``: the device whose published A(s), B(s)
+  (:mod:`atmexp.schedules.functions`) turn a schedule into dynamics; ``temperature_mk = 12``,
+  k_B·T ≈ 0.25 GHz·h, a common choice for these devices.
+- ``reinitialize_time_us = 0``: time charged per read of a reverse anneal that reinitialises the
+  initial state (``reinitialize_state=True``); no figure from D-Wave was found, so none is
+  charged unless set (docs/emulator.md).
 - The timing fields: the DW_2000Q_6 data of :mod:`atmexp.solvers.emulator.timing`.
 """
 
@@ -37,6 +52,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 from atmexp.errors import check_choice
+from atmexp.schedules.functions import DEVICES, kelvin_to_ghz
 from atmexp.solvers.emulator.timing import (
     DELAY_TIME_US,
     PROGRAMMING_THERMALIZATION_US,
@@ -57,6 +73,10 @@ COUPLER_DRAW_READS: dict[str, Callable[[int, int], int | None]] = {
 NOISE_REFRESH: tuple[str, ...] = tuple(COUPLER_DRAW_READS)
 #: The anneal's implementation: compiled (the default) or the numpy reference (*Implementation*).
 KERNELS: tuple[str, ...] = ("numba", "numpy")
+#: The anneal's dynamics: the emulator's thermal sampler, or a dwave-samplers cross-check backend.
+DYNAMICS: tuple[str, ...] = ("thermal", "svmc", "svmc_tf", "sqa")
+#: How the thermal dynamics runs a call with no ``anneal_schedule`` (*Defaults and why*).
+BETA_SCHEDULES: tuple[str, ...] = ("geometric", "device")
 
 
 @dataclass(frozen=True)
@@ -85,6 +105,11 @@ class EmulatorSettings:
     cluster_bond_fraction: float = 0.5
     batch_size: int = 128
     kernel: str = "numba"
+    dynamics: str = "thermal"
+    beta_schedule: str = "geometric"
+    annealing_functions: str = "DW_2000Q_6"
+    temperature_mk: float = 12.0
+    reinitialize_time_us: float = 0.0
 
     def __post_init__(self) -> None:
         """Raises ``ValueError`` naming the first field out of range (``name=value ...``)."""
@@ -101,11 +126,17 @@ class EmulatorSettings:
             "readout_time_us",
             "delay_between_reads_us",
             "readout_thermalization_us",
+            "reinitialize_time_us",
         ):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)} must be >= 0")
         check_choice("kernel", self.kernel, KERNELS, error=ValueError)
         check_choice("noise_refresh", self.noise_refresh, NOISE_REFRESH, error=ValueError)
+        check_choice("dynamics", self.dynamics, DYNAMICS, error=ValueError)
+        check_choice("beta_schedule", self.beta_schedule, BETA_SCHEDULES, error=ValueError)
+        check_choice("annealing_functions", self.annealing_functions, tuple(DEVICES), error=ValueError)
+        if self.temperature_mk <= 0:
+            raise ValueError(f"temperature_mk={self.temperature_mk} must be > 0")
         for name in ("reads_per_programming", "min_sweeps", "batch_size"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be >= 1")
@@ -124,6 +155,11 @@ class EmulatorSettings:
     def coupler_draw_reads(self, num_reads: int) -> int | None:
         """Reads of a call of ``num_reads`` that share one draw of δJ; None: one draw per read."""
         return COUPLER_DRAW_READS[self.noise_refresh](num_reads, self.reads_per_programming)
+
+    @property
+    def kt_ghz(self) -> float:
+        """k_B·T/h of ``temperature_mk``, GHz."""
+        return kelvin_to_ghz(self.temperature_mk * 1e-3)
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -1,8 +1,11 @@
 r"""The emulator's timing model: ``info["timing"]`` as a QPU reports it (µs).
 
-With T_a = ``annealing_time``, T_r = readout, T_d = delay between reads (plus
-``readout_thermalization``) and T_p = programming (plus ``programming_thermalization``), R reads
-cost
+With T_a = ``annealing_time``, or an ``anneal_schedule``'s whole duration (its last t, pauses
+and a reverse anneal's way down and back up included, as a QPU reports
+``qpu_anneal_time_per_sample``), T_r = readout, T_d = delay between reads (plus
+``readout_thermalization``, plus ``reinitialize_time_us`` for a reverse anneal with
+``reinitialize_state=True``, which sets the initial state again before every read) and T_p =
+programming (plus ``programming_thermalization``), R reads cost
 
 .. math::  t_{sampling} = R\,(T_a + T_r + T_d), \qquad t_{access} = T_p + t_{sampling}.
 
@@ -23,6 +26,8 @@ READOUT_TIME_US = 198.4
 DELAY_TIME_US = 20.54
 DEFAULT_ANNEALING_TIME_US = 20.0
 ANNEALING_TIME_RANGE_US = (1.0, 2000.0)
+#: DW_2000Q_6's ``max_anneal_schedule_points`` (a reverse schedule may have one more).
+MAX_ANNEAL_SCHEDULE_POINTS = 12
 
 
 def timing_model(
