@@ -94,5 +94,6 @@ nav:
       - Models compared: results/models.md
       - Encodings compared: results/encodings.md
       - Tuning with Optuna: results/optuna.md
+      - Anneal schedules: results/schedules.md
   - Benchmarks: benchmarks.md
   - API reference: reference/index.md

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python bench/emulator_behaviour.py [--day PATH] [--reads 10000] [--parts abcdon] [--jobs 2]
+    python bench/emulator_behaviour.py [--day PATH] [--reads 10000] [--parts abcdefghno] [--jobs 2]
                                        [--max-flights 50] [--noise-scales 0,0.5,2]
                                        [--set beta_range=0.1,5 ...] [--json out.json]
 
@@ -33,7 +33,27 @@ Parts (``--parts``):
   native on one Chimera cell of the 2000Q (no chains), 20 µs on the 2000Q schedule: the ratio
   P(isolated) / mean P(clustered) of the emulator under each ``dynamics`` beside dwave-samplers'
   SimulatedAnnealingSampler's. Hardware, SQA and SVMC suppress the isolated state (ratio < 1);
-  classical thermal annealing does not. Needs no day (``--parts h`` runs it alone).
+  classical thermal annealing does not. Needs no day (``--parts h`` runs it alone);
+- ``e``: pauses (``schedule=pause``: t_p ∈ :data:`PAUSE_T` µs at each s_p of :data:`PAUSE_S`
+  during a 20 µs ramp), J_F = −1, on every instance with 5–10 flights, against the unpaused
+  anneal of the same ramp sent as ``anneal_schedule`` [(0, 0), (20, 1)], so that both follow the
+  device's A(s), B(s); also against a linear anneal as long as the paused one. Counts the
+  instances where a pause after the A = B crossing and before s = 0.8 raises p with its
+  bootstrap interval above the unpaused one, the largest |Δp| of early (s_p ≤ 0.2) and late
+  (s_p ≥ 0.8) pauses, and where the longer pause gave the higher p;
+- ``f``: reverse anneals (``schedule=reverse``: down to each s* of :data:`REVERSE_S`, 10 µs
+  there, back; every read from the initial state) from the lowest-energy non-optimal local
+  minimum of 200 seeded steepest-descent runs on the logical model (``FixedEmbeddingComposite``
+  gives each qubit of a chain its variable's value), against a forward linear anneal of the same
+  total duration, on the same instances: the s* where the reverse interval lies above the
+  forward one;
+- ``g``: the best pause point (t_p = 40 µs, s_p ∈ :data:`G_S`) at each relative |J_F| of
+  :data:`G_JF`, on the same instances: a report, with the direction of
+  the shift from the weakest to the strongest chains (Gonzalez Izquierdo et al., arXiv
+  2006.08526, find it earlier with stronger chains). ``--parts efg`` prepares only the
+  instances with 5–10 flights.
+
+The default ``--parts`` is every part.
 
 ``--set key=value`` overrides an emulator setting (e.g. ``--set sweeps_per_us=20``).
 """
@@ -66,17 +86,40 @@ from atmexp.exact import solve_delays  # noqa: E402
 from atmexp.exact.reference import resolve_reference  # noqa: E402
 from atmexp.instances.generator import random_instance  # noqa: E402
 from atmexp.instances.instance import Instance  # noqa: E402
+from atmexp.metrics.bootstrap import bootstrap_intervals  # noqa: E402
 from atmexp.metrics.success import is_optimal  # noqa: E402
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo, c_max  # noqa: E402
+from atmexp.schedules import build  # noqa: E402
+from atmexp.schedules.functions import annealing_functions  # noqa: E402
+from atmexp.schedules.pause import PauseConfig  # noqa: E402
+from atmexp.schedules.reverse import ReverseConfig  # noqa: E402
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler  # noqa: E402
+from atmexp.solvers.emulator.schedule import path_of, thermal_sweeps  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
+ALL_PARTS = "abcdefghno"
 TARGET = "chimera_c16"
 GRID = DelayGrid(delay_step=6, max_delay=18)
 WEIGHTS = PenaltyWeights()
 SWEEP = (1.25, 1.0, 0.875, 0.75, 0.625, 0.5, 0.375, 0.25, 0.125)
 OPT_GRID = (1.0, 0.5, 0.25)
 C_BINS = (0, 6, 10, 14, 20, 30, 45, math.inf)
+#: Parts (e)-(g): the ramp time T (µs, a full 0 -> 1 ramp), the pause points s_p and lengths t_p
+#: of (e), the turning points s* and hold of (f), the relative |J_F| and s_p of (g), and where
+#: (e) calls a pause early, late, or in the window after the A = B crossing.
+T_ANNEAL = 20.0
+PAUSE_S = (0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.7, 0.8, 0.9)
+PAUSE_T = (10.0, 40.0)
+EARLY, LATE = 0.2, 0.8
+REVERSE_S = (0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8)
+REVERSE_HOLD = 10.0
+G_JF = (1.25, 1.0, 0.75, 0.5, 0.375)
+G_S = (0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
+G_TP = 40.0
+#: (e)-(g) run on the instances with this many flights (those of (d)'s sweep).
+EFG_FLIGHTS = (5, 10)
+DESCENT_STARTS = 200
+CI_LEVEL, CI_RESAMPLES = 0.95, 2000
 # Without a day: many small components and a long tail, up to the 50-flight / 104-conflict
 # instance of the study's Table II.
 STANDIN_SIZES = (
@@ -150,33 +193,211 @@ def prepare(args: tuple[Instance, float]) -> Prepared:
     )
 
 
-def success(prep: Prepared, *, chain_strength: float, mode: str, reads: int, settings: dict, seed: int) -> dict:
-    """p and companions for one instance and chain strength (absolute, or relative to max|c|)."""
+def success(
+    prep: Prepared,
+    *,
+    chain_strength: float,
+    mode: str,
+    reads: int,
+    settings: dict,
+    seed: int,
+    schedule: list | None = None,
+    initial_state: dict | None = None,
+    initial_energy: float | None = None,
+) -> dict:
+    """p and companions for one instance and chain strength (absolute, or relative to max|c|).
+
+    Without ``schedule`` the anneal is ``annealing_time=20`` (the geometric ramp); with it, the
+    points go to the emulator as ``anneal_schedule`` (the device's A(s), B(s)). ``initial_state``
+    (logical variable → ±1) starts a reverse anneal: ``FixedEmbeddingComposite`` gives every qubit
+    of a variable's chain that variable's value, and every read starts from it. ``share_initial``
+    is the share of reads at ``initial_energy`` (the initial state's logical energy).
+    """
     q = build_qubo(prep.instance, grid=GRID, weights=WEIGHTS)
     target = target_graph(TARGET)
     cs = resolve_chain_strength(q.bqm, prep.chains, target, mode=mode, value=chain_strength)
     spin = q.bqm.spin
     qpu = QpuEmulatorSampler.for_target(TARGET, **settings)
+    timing = {"annealing_time": T_ANNEAL} if schedule is None else {"anneal_schedule": [list(pt) for pt in schedule]}
+    if initial_state is not None:
+        timing |= {"initial_state": initial_state, "reinitialize_state": True}
     t0 = time.perf_counter()
     ss = FixedEmbeddingComposite(qpu, embedding=prep.chains).sample(
         spin,
         num_reads=reads,
-        annealing_time=20.0,
         chain_strength=cs,
         seed=seed,
         chain_break_method=chain_break_method("minimize_energy", spin, prep.chains),
         chain_break_fraction=True,
+        **timing,
     )
     wall = time.perf_counter() - t0
     occ = ss.record.num_occurrences
     hits = is_optimal(ss.record.energy, prep.reference)
+    successes = int(occ[hits].sum())
+    lo, hi = bootstrap_intervals(
+        successes=successes,
+        num_reads=reads,
+        level=CI_LEVEL,
+        resamples=CI_RESAMPLES,
+        seed=seed,
+        time_per_read_us=1.0,
+    )["success_probability"]
+    share_initial = (
+        float(occ[is_optimal(ss.record.energy, initial_energy)].sum()) / reads if initial_energy is not None else None
+    )
     return {
-        "p": float(occ[hits].sum()) / reads,
+        "p": successes / reads,
+        "successes": successes,
+        "ci": (lo, hi),
+        "share_initial": share_initial,
+        "duration_us": T_ANNEAL if schedule is None else float(schedule[-1][0]),
+        "sweeps": None if schedule is None else num_sweeps(schedule, settings),
         "c_max": c_max(embedded_ising(q.bqm, prep.chains, target, chain_strength=cs)),
         "chain_strength": cs,
         "chain_break_fraction": float(np.average(ss.record.chain_break_fraction, weights=occ)),
         "wall_s": wall,
     }
+
+
+def linear_schedule(duration_us: float) -> list[tuple[float, float]]:
+    """The linear anneal as explicit points, (0, 0), (T, 1): sent as ``anneal_schedule``, it runs
+    through the device's A(s), B(s) like the paused and reverse schedules it is compared with."""
+    return [(0.0, 0.0), (float(duration_us), 1.0)]
+
+
+def pause_schedule(s_p: float, t_p: float, anneal_time_us: float = T_ANNEAL) -> list[tuple[float, float]]:
+    """``schedule=pause``'s points: the ramp at 1/T to s_p, t_p µs there, on to 1 (T + t_p in all)."""
+    return build(PauseConfig(s_p=s_p, t_p=t_p), anneal_time_us=anneal_time_us)
+
+
+def reverse_schedule(
+    s_star: float, hold_us: float = REVERSE_HOLD, anneal_time_us: float = T_ANNEAL
+) -> list[tuple[float, float]]:
+    """``schedule=reverse``'s points: from s = 1 down to s* at 1/T, ``hold_us`` there, back to 1."""
+    return build(ReverseConfig(s_star=s_star, hold_us=hold_us), anneal_time_us=anneal_time_us)
+
+
+def num_sweeps(schedule, settings: dict) -> int:
+    """The thermal sweeps per read the emulator runs for ``schedule`` (its A(s), B(s) path)."""
+    s = EmulatorSettings(**settings)
+    sweeps = thermal_sweeps(
+        path_of(schedule),
+        annealing_functions(s.annealing_functions),
+        sweeps_per_us=s.sweeps_per_us,
+        kt_ghz=s.kt_ghz,
+        min_sweeps=s.min_sweeps,
+    )
+    return len(sweeps)
+
+
+def crossing(settings: dict) -> float:
+    """The s where A(s) = B(s) on the emulator's device (0.405 on the 2000Q)."""
+    return annealing_functions(EmulatorSettings(**settings).annealing_functions).s_where_ratio(1.0)
+
+
+def local_minimum(prep: Prepared, *, starts: int = DESCENT_STARTS, seed: int) -> dict | None:
+    """The lowest-energy non-optimal local minimum of the logical model among ``starts``
+    steepest-descent runs (dwave-samplers' ``SteepestDescentSolver``) from seeded random states.
+
+    Returns the state (logical variable → ±1 of the SPIN model), its energy, its gap to the
+    reference, and how many of the starts ended optimal; None when every start ended optimal.
+    """
+    from dwave.samplers import SteepestDescentSolver
+
+    spin = build_qubo(prep.instance, grid=GRID, weights=WEIGHTS).bqm.spin
+    ss = SteepestDescentSolver().sample(spin, num_reads=starts, seed=seed).aggregate()
+    energies = ss.record.energy
+    optimal = is_optimal(energies, prep.reference)
+    if optimal.all():
+        return None
+    k = int(np.flatnonzero(~optimal)[np.argmin(energies[~optimal])])
+    return {
+        "state": {v: int(x) for v, x in zip(ss.variables, ss.record.sample[k])},
+        "energy": float(energies[k]),
+        "gap": float(energies[k] - prep.reference),
+        "optimal_starts": int(ss.record.num_occurrences[optimal].sum()),
+        "starts": starts,
+    }
+
+
+def pause_points(s_grid=PAUSE_S, t_grid=PAUSE_T) -> list[tuple]:
+    """Part (e)'s runs as (key, chain strength, mode, schedule keywords): the explicit linear
+    anneal of T (key ("linear", T)), one as long as each paused one (("linear", T + t_p)), and
+    each pause ((s_p, t_p)); J_F = −1 absolute."""
+    out = [(("linear", T_ANNEAL), 1.0, "absolute", {"schedule": linear_schedule(T_ANNEAL)})]
+    for t_p in t_grid:
+        out.append((("linear", T_ANNEAL + t_p), 1.0, "absolute", {"schedule": linear_schedule(T_ANNEAL + t_p)}))
+        out += [((s_p, t_p), 1.0, "absolute", {"schedule": pause_schedule(s_p, t_p)}) for s_p in s_grid]
+    return out
+
+
+def reverse_points(initial: dict, s_grid=REVERSE_S) -> list[tuple]:
+    """Part (f)'s runs: each reverse anneal from ``initial`` (a :func:`local_minimum`; key s*)
+    and the forward linear anneal of each reverse schedule's duration (key ("linear", duration))."""
+    start = {"initial_state": initial["state"], "initial_energy": initial["energy"]}
+    out, durations = [], set()
+    for s_star in s_grid:
+        rev = reverse_schedule(s_star)
+        durations.add(rev[-1][0])
+        out.append((s_star, 1.0, "absolute", {"schedule": rev, **start}))
+    out += [(("linear", d), 1.0, "absolute", {"schedule": linear_schedule(d)}) for d in sorted(durations)]
+    return out
+
+
+def jf_points(jf_grid=G_JF, s_grid=G_S) -> list[tuple]:
+    """Part (g)'s runs: at each relative |J_F|, the explicit linear anneal (key (|J_F|, "linear"))
+    and a pause of G_TP µs at each s_p (key (|J_F|, s_p))."""
+    out = []
+    for x in jf_grid:
+        out.append(((x, "linear"), x, "relative", {"schedule": linear_schedule(T_ANNEAL)}))
+        out += [((x, s_p), x, "relative", {"schedule": pause_schedule(s_p, G_TP)}) for s_p in s_grid]
+    return out
+
+
+def outside(high: dict, low: dict) -> bool:
+    """``high``'s bootstrap interval lies wholly above ``low``'s."""
+    return high["ci"][0] > low["ci"][1]
+
+
+def pause_effects(base: dict, paused: dict, *, s_cross: float) -> dict:
+    """Part (e) on one instance: ``base`` the linear anneal of T, ``paused`` {(s_p, t_p): result}.
+
+    ``window``: the points with s_cross < s_p < LATE, each with Δp and whether the paused interval
+    lies above the unpaused one; ``early``/``late``: the largest |Δp| at s_p ≤ EARLY / ≥ LATE and
+    whether any of those intervals is disjoint from the unpaused one; ``longer``: per s_p of the
+    window, whether the longest pause gave a higher p than the shortest.
+    """
+    dp = {k: r["p"] - base["p"] for k, r in paused.items()}
+    window = {k: (dp[k], outside(r, base)) for k, r in paused.items() if s_cross < k[0] < LATE}
+    early = [k for k in paused if k[0] <= EARLY]
+    late = [k for k in paused if k[0] >= LATE]
+
+    def disjoint(k):
+        r = paused[k]
+        return r["ci"][0] > base["ci"][1] or r["ci"][1] < base["ci"][0]
+
+    lengths = sorted({t for _, t in paused})
+    longer = {
+        s: paused[(s, lengths[-1])]["p"] > paused[(s, lengths[0])]["p"]
+        for s in sorted({s for s, _ in window})
+        if (s, lengths[0]) in paused and (s, lengths[-1]) in paused and len(lengths) > 1
+    }
+    return {
+        "window": window,
+        "window_raised": sum(ok for _, ok in window.values()),
+        "early_max_abs_dp": max((abs(dp[k]) for k in early), default=math.nan),
+        "early_disjoint": any(disjoint(k) for k in early),
+        "late_max_abs_dp": max((abs(dp[k]) for k in late), default=math.nan),
+        "late_disjoint": any(disjoint(k) for k in late),
+        "longer": longer,
+        "best": max(paused, key=lambda k: paused[k]["p"]),
+    }
+
+
+def best_pause_point(curve: dict) -> float:
+    """Part (g): the s_p of the highest p in {s_p: result} (the earliest on a tie)."""
+    return max(sorted(curve), key=lambda s: curve[s]["p"])
 
 
 def _job(job):
@@ -281,7 +502,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--day", type=Path, default=DEFAULT_DAY)
     ap.add_argument("--reads", type=int, default=10_000)
-    ap.add_argument("--parts", default="abcd")
+    ap.add_argument("--parts", default=ALL_PARTS)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument(
         "--max-flights",
@@ -318,11 +539,15 @@ def main() -> int:
         if not parts - {"h"}:
             print(f"\n# total {time.perf_counter() - t_all:.0f} s")
             if args.json:
-                args.json.write_text(json.dumps(report, indent=1, default=str))
+                args.json.write_text(json.dumps(jsonable(report), indent=1, default=str))
             return 0
     source, insts = instances(args.day)
     big = [i for i in insts if i.num_flights > args.max_flights]
     insts = [i for i in insts if i.num_flights <= args.max_flights]
+    if not parts - set("efgh"):
+        # (e)-(g) use the instances with 5-10 flights only: prepare no others
+        source += f", those with {EFG_FLIGHTS[0]}-{EFG_FLIGHTS[1]} flights (parts e-g)"
+        insts = [i for i in insts if EFG_FLIGHTS[0] <= i.num_flights <= EFG_FLIGHTS[1]]
     print(
         f"# instances: {source}: {len(insts)}"
         + (
@@ -346,9 +571,9 @@ def main() -> int:
         f"in {time.perf_counter() - t0:.0f} s"
     )
 
-    def job(kind, key, prep, x, mode, extra=None):
+    def job(kind, key, prep, x, mode, extra=None, **schedule):
         kw = dict(chain_strength=x, mode=mode, reads=args.reads, settings={**settings, **(extra or {})}, seed=args.seed)
-        return kind, key, prep, kw
+        return kind, key, prep, kw | schedule
 
     jobs = []
     if parts & set("abc"):
@@ -373,6 +598,20 @@ def main() -> int:
     for scale in scales:
         noisy = {k: scale * shown[k] for k in ("noise_h_sigma", "noise_j_sigma")}
         jobs += [job("n", scale, p, 1.0, "absolute", noisy) for p in preps if p.logical > 40]
+    efg = sorted(
+        (p for p in preps if EFG_FLIGHTS[0] <= p.instance.num_flights <= EFG_FLIGHTS[1]),
+        key=lambda p: (p.logical, p.physical, p.instance.name),
+    )
+    if "e" in parts:
+        jobs += [job("e", key, p, x, mode, **kw) for p in efg for key, x, mode, kw in pause_points()]
+    starts: dict[str, dict | None] = {}
+    if "f" in parts:
+        for p in efg:
+            starts[p.instance.name] = lm = local_minimum(p, seed=args.seed)
+            if lm is not None:
+                jobs += [job("f", key, p, x, mode, **kw) for key, x, mode, kw in reverse_points(lm)]
+    if "g" in parts:
+        jobs += [job("g", key, p, x, mode, **kw) for p in efg for key, x, mode, kw in jf_points()]
     # Big instances first, so that the pool ends with short jobs.
     jobs.sort(key=lambda j: -j[2].physical)
     with ProcessPoolExecutor(args.jobs) as pool:
@@ -496,10 +735,203 @@ def main() -> int:
                 continue
             print(f"  σ x {scale:g} (σ = {scale * shown['noise_h_sigma']:.4g}):")
             report["noise_scales"][scale] = print_bins(pts, indent="    ")
+    if "e" in by_kind:
+        report["pause"] = print_pause(by_kind["e"], settings)
+    if "f" in by_kind or "f" in parts:
+        report["reverse"] = print_reverse(by_kind.get("f", []), starts)
+    if "g" in by_kind:
+        report["pause_by_jf"] = print_pause_by_jf(by_kind["g"])
     print(f"\n# total {time.perf_counter() - t_all:.0f} s")
     if args.json:
-        args.json.write_text(json.dumps(report, indent=1, default=str))
+        args.json.write_text(json.dumps(jsonable(report), indent=1, default=str))
     return 0
+
+
+def jsonable(x):
+    """``x`` with every dict key a string (the (s_p, t_p) keys of parts e-g) and tuples as lists."""
+    if isinstance(x, dict):
+        return {
+            k if isinstance(k, str) else "/".join(map(str, k)) if isinstance(k, tuple) else str(k): jsonable(v)
+            for k, v in x.items()
+        }
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
+
+
+def _head(p: Prepared) -> str:
+    return (
+        f"{p.instance.name} (N_f={p.instance.num_flights}, N_c={p.instance.num_conflicts}, "
+        f"{p.logical} logical, {p.physical} physical, max chain {p.max_chain})"
+    )
+
+
+def _by_instance(results) -> dict[str, tuple[Prepared, dict]]:
+    out: dict[str, tuple[Prepared, dict]] = {}
+    for key, p, _, r in results:
+        out.setdefault(p.instance.name, (p, {}))[1][key] = r
+    return dict(sorted(out.items(), key=lambda kv: (kv[1][0].logical, kv[1][0].physical, kv[0])))
+
+
+def _ci(r: dict) -> str:
+    return f"{r['p']:.4f} [{r['ci'][0]:.4f}, {r['ci'][1]:.4f}]"
+
+
+def print_pause(results, settings: dict) -> dict:
+    """Part (e)'s table and verdict."""
+    s_cross = crossing(settings)
+    print(
+        f"\n(e) pauses of t_p in {PAUSE_T} us at s_p during a {T_ANNEAL:g} us ramp (schedule=pause), J_F = -1 "
+        f"absolute, against the unpaused anneal of the same ramp given explicitly as anneal_schedule "
+        f"[(0,0),({T_ANNEAL:g},1)], so that both follow the device's A(s), B(s); A = B at s = {s_cross:.3f}. "
+        f"p [95% bootstrap interval]; '*' = paused interval above the unpaused one; 'lin' = a linear "
+        f"anneal as long as the paused one (T + t_p)."
+    )
+    out = {}
+    effects = []
+    for name, (p, res) in _by_instance(results).items():
+        base = res[("linear", T_ANNEAL)]
+        paused = {k: r for k, r in res.items() if k[0] != "linear"}
+        eff = pause_effects(base, paused, s_cross=s_cross)
+        eff["raised_below"] = [k for k, r in paused.items() if k[0] <= s_cross and outside(r, base)]
+        eff["beats_same_duration"] = outside(paused[eff["best"]], res[("linear", T_ANNEAL + eff["best"][1])])
+        effects.append(eff)
+        print(f"  {_head(p)}: unpaused {_ci(base)} ({base['sweeps']} sweeps)")
+        for t_p in PAUSE_T:
+            lin = res[("linear", T_ANNEAL + t_p)]
+            cells = " ".join(
+                f"{s_p:g}:{paused[(s_p, t_p)]['p']:.4f}{'*' if outside(paused[(s_p, t_p)], base) else ''}"
+                for s_p in PAUSE_S
+            )
+            print(f"    t_p={t_p:g}: {cells} | lin {T_ANNEAL + t_p:g} us: {_ci(lin)}")
+        bs = eff["best"]
+        print(
+            f"    best s_p={bs[0]:g}, t_p={bs[1]:g}: {_ci(paused[bs])} ({paused[bs]['sweeps']} sweeps); "
+            f"window points raised outside the intervals: {eff['window_raised']} of {len(eff['window'])}; "
+            f"early |dp| <= {eff['early_max_abs_dp']:.4f}, late |dp| <= {eff['late_max_abs_dp']:.4f}; "
+            f"longer pause higher in the window at {sum(eff['longer'].values())} of {len(eff['longer'])} s_p"
+        )
+        out[name] = {"unpaused": base, "points": {f"{k[0]}/{k[1]}": r for k, r in res.items()}, "effects": eff}
+    n = len(effects)
+    raised = sum(e["window_raised"] > 0 for e in effects)
+    all_raised = sum(e["window_raised"] == len(e["window"]) for e in effects)
+    longer = sum(sum(e["longer"].values()) for e in effects), sum(len(e["longer"]) for e in effects)
+    early = max((e["early_max_abs_dp"] for e in effects), default=math.nan)
+    late = max((e["late_max_abs_dp"] for e in effects), default=math.nan)
+    early_dis = sum(e["early_disjoint"] for e in effects)
+    late_dis = sum(e["late_disjoint"] for e in effects)
+    best_s = [e["best"][0] for e in effects]
+    raising = sorted({k[0] for e in effects for k, (_, ok) in e["window"].items() if ok})
+    below = sorted({k[0] for e in effects for k in e.get("raised_below", [])})
+    beats_same = sum(e["beats_same_duration"] for e in effects)
+    print(
+        f"(e) a pause in ({s_cross:.3f}, {LATE:g}) raises p outside the intervals on {raised} of {n} instances "
+        f"(at every window point on {all_raised}); early (s_p <= {EARLY:g}) max |dp| {early:.4f} "
+        f"(interval disjoint from the unpaused one on {early_dis}), late (s_p >= {LATE:g}) max |dp| {late:.4f} "
+        f"(disjoint on {late_dis}); longer pause higher at {longer[0]} of {longer[1]} window points; "
+        f"best s_p: {quantiles(best_s) if best_s else 'none'}; s_p of the window that raised p on some "
+        f"instance: {', '.join(f'{x:g}' for x in raising) or 'none'}; at or below the crossing: "
+        f"{', '.join(f'{x:g}' for x in below) or 'none'}; the best pause's interval above that of the "
+        f"linear anneal of the same total duration on {beats_same} of {n}"
+    )
+    return out
+
+
+def print_reverse(results, starts: dict) -> dict:
+    """Part (f)'s table and verdict."""
+    print(
+        f"\n(f) reverse anneals (schedule=reverse: s = 1 down to s* at 1/{T_ANNEAL:g} us, {REVERSE_HOLD:g} us "
+        f"at s*, back; reinitialize_state=True), J_F = -1 absolute, from the lowest-energy non-optimal "
+        f"local minimum of {DESCENT_STARTS} steepest-descent runs (seeded random starts) on the logical "
+        f"model, every qubit of a chain set to its variable's value (FixedEmbeddingComposite), against a "
+        f"forward linear anneal (explicit anneal_schedule) of the same total duration. "
+        f"p [95% interval]; 'init' = share of reads at the initial state's energy; '*' = reverse interval "
+        f"above the forward one."
+    )
+    out = {}
+    wins = []
+    for name, lm in starts.items():
+        if lm is None:
+            print(f"  {name}: every steepest-descent start ended optimal; left out")
+    for name, (p, res) in _by_instance(results).items():
+        lm = starts[name]
+        print(
+            f"  {_head(p)}: initial energy {lm['energy']:.4f} (gap {lm['gap']:.4f} above the optimum; "
+            f"{lm['optimal_starts']} of {lm['starts']} starts ended optimal)"
+        )
+        rows = []
+        for s_star in REVERSE_S:
+            r = res[s_star]
+            fwd = res[("linear", r["duration_us"])]
+            win = outside(r, fwd)
+            rows.append((s_star, r, fwd, win))
+            print(
+                f"    s*={s_star:<5g} {r['duration_us']:>5g} us {r['sweeps']:>4} sweeps: reverse {_ci(r)} "
+                f"init {r['share_initial']:.4f} | forward {_ci(fwd)} ({fwd['sweeps']} sweeps){' *' if win else ''}"
+            )
+        window = [s for s, *_, w in rows if w]
+        wins.append(window)
+        best = max(rows, key=lambda row: row[1]["p"] - row[2]["p"])
+        print(
+            f"    s* with reverse above forward: {', '.join(f'{s:g}' for s in window) or 'none'}; "
+            f"largest dp at s*={best[0]:g}: {best[1]['p'] - best[2]['p']:+.4f}"
+        )
+        out[name] = {
+            "initial": {k: v for k, v in lm.items() if k != "state"},
+            "points": [{"s_star": s, "reverse": r, "forward": f, "above": w} for s, r, f, w in rows],
+        }
+    n = len(wins)
+    some = sum(bool(w) for w in wins)
+    counts = {s: sum(s in w for w in wins) for s in REVERSE_S}
+    print(
+        f"(f) a window of s* where reverse annealing from a non-optimal local minimum beats the forward "
+        f"anneal of the same duration (outside the intervals) on {some} of {n} instances; instances per s*: "
+        + ", ".join(f"{s:g}: {c}" for s, c in counts.items())
+    )
+    return out
+
+
+def print_pause_by_jf(results, jf_grid=G_JF, s_grid=G_S) -> dict:
+    """Part (g)'s table and verdict (a report: the literature's shift is the reference)."""
+    from scipy.stats import spearmanr
+
+    print(
+        f"\n(g) the best pause point s_p (t_p = {G_TP:g} us, {T_ANNEAL:g} us ramp) by |J_F| relative to max|c|, "
+        f"s_p in {s_grid}; p [95% interval] at the best s_p, the s_p whose intervals overlap the best one's, and "
+        f"the unpaused (explicit linear) p. Reference: Gonzalez Izquierdo et al. (arXiv 2006.08526) find the "
+        f"best pause earlier with stronger chains."
+    )
+    out = {}
+    rhos = []
+    for name, (p, res) in _by_instance(results).items():
+        best = {}
+        print(f"  {_head(p)}:")
+        for x in jf_grid:
+            curve = {s: res[(x, s)] for s in s_grid}
+            b = best[x] = best_pause_point(curve)
+            ties = [s for s in s_grid if curve[s]["ci"][1] >= curve[b]["ci"][0]]
+            print(
+                f"    |J_F|={x:<5g} (J_F={-curve[b]['chain_strength']:.3f}) best s_p={b:g}: {_ci(curve[b])}; "
+                f"overlapping {min(ties):g}-{max(ties):g}; unpaused {_ci(res[(x, 'linear')])}; "
+                + " ".join(f"{s:g}:{curve[s]['p']:.4f}" for s in s_grid)
+            )
+        xs = sorted(jf_grid)
+        rho = float(spearmanr(xs, [best[x] for x in xs]).statistic) if len(set(best.values())) > 1 else 0.0
+        rhos.append(rho)
+        print(
+            f"    best s_p from the weakest to the strongest |J_F|: {' -> '.join(f'{best[x]:g}' for x in xs)} "
+            f"(Spearman with |J_F| {rho:+.2f})"
+        )
+        out[name] = {"best_s_p": best, "spearman": rho}
+    later, earlier = sum(r > 0 for r in rhos), sum(r < 0 for r in rhos)
+    medians = {x: float(np.median([o["best_s_p"][x] for o in out.values()])) for x in jf_grid} if out else {}
+    print(
+        f"(g) the best pause point moves later with stronger chains (Spearman > 0) on {later}, earlier on "
+        f"{earlier}, neither on {len(rhos) - later - earlier} of {len(rhos)} instances; median best s_p by |J_F|: "
+        + ", ".join(f"{x:g}: {m:g}" for x, m in sorted(medians.items()))
+        + " (the literature: earlier with stronger chains)"
+    )
+    return out
 
 
 if __name__ == "__main__":

@@ -52,6 +52,16 @@ def compose_cfg():
     GlobalHydra.instance().clear()
 
 
+def one_line_error(res: subprocess.CompletedProcess, *needles: str) -> str:
+    """The one ``atmexp: error:`` line of a user error (exit 2, no traceback), holding ``needles``."""
+    assert res.returncode == 2, res.stderr[-3000:]
+    errors = [line for line in (res.stdout + res.stderr).splitlines() if line.startswith("atmexp: error:")]
+    assert len(errors) == 1 and "Traceback" not in res.stderr, res.stderr[-3000:]
+    for needle in needles:
+        assert needle in errors[0], errors[0]
+    return errors[0]
+
+
 class Cli:
     """Runs ``python -m atmexp`` with its own store and output folders under ``tmp``."""
 

@@ -126,3 +126,70 @@ def test_figure_names_load_without_matplotlib():
         "sys.exit('matplotlib' in sys.modules)"
     )
     assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0
+
+
+def _schedule_row(fp, p, *, lo=None, hi=None, t99=None, **params):
+    row = {
+        "status": "FINISHED",
+        "instance_fingerprint": fp,
+        "solver.annealing_functions": "DW_2000Q_6",
+        "embedding.target": "chimera_c16",
+        "embedding.chain_strength": "0.5",
+        "success_probability": p,
+        "success_probability_ci_low": p - 0.01 if lo is None else lo,
+        "success_probability_ci_high": p + 0.01 if hi is None else hi,
+        "t99_us": t99 if t99 is not None else 100.0 / p,
+        "num_flights": 5.0 if fp == "a" else 9.0,
+    }
+    row.update({k.replace("__", "."): str(v) for k, v in params.items()})
+    return row
+
+
+def test_pause_sweep_compares_each_instance_with_its_own_unpaused_anneal(tmp_path):
+    from atmexp.plots.aggregate.schedules import pause_sweep
+
+    rows = []
+    for s_p in (0.3, 0.5):  # t_p = 0 is one schedule, whatever s_p: a's p0 = 0.2, b's 0.05
+        rows += [_schedule_row("a", 0.2, schedule__t_p=0.0, schedule__s_p=s_p)]
+        rows += [_schedule_row("b", 0.05, schedule__t_p=0.0, schedule__s_p=s_p)]
+    rows += [
+        _schedule_row("a", 0.4, t99=25.0, schedule__t_p=10.0, schedule__s_p=0.3),  # p x2, T99 x0.05
+        _schedule_row("b", 0.05, t99=4000.0, schedule__t_p=10.0, schedule__s_p=0.3),  # p x1, T99 x2
+        _schedule_row("a", 0.1, t99=1000.0, schedule__t_p=10.0, schedule__s_p=0.5),  # p x0.5, T99 x2
+        _schedule_row("b", 0.10, t99=6000.0, schedule__t_p=10.0, schedule__s_p=0.5),  # p x2, T99 x3
+    ]
+    out = pause_sweep(rows, study=study_statistics(), options={}, fetch=None, out=tmp_path / "p.png")
+    assert (tmp_path / "p.png").stat().st_size > 0
+    by = {(e["t_p"], e["s_p"]): e for e in out.tables["pause_table"]}
+    assert by[(0.0, 0.3)]["p_vs_unpaused_median"] == pytest.approx(1.0)
+    assert by[(10.0, 0.3)]["p_vs_unpaused_median"] == pytest.approx(1.5)  # median of 2 and 1
+    assert by[(10.0, 0.5)]["p_vs_unpaused_median"] == pytest.approx(1.25)  # median of 0.5 and 2
+    assert by[(10.0, 0.3)]["t99_vs_unpaused_median"] == pytest.approx(1.025)  # median of 0.05 and 2
+    # intervals apart: a at s_p = 0.3 is above its unpaused one, a at 0.5 below, b at 0.5 above
+    assert (by[(10.0, 0.3)]["improved"], by[(10.0, 0.3)]["worse"]) == (1, 0)
+    assert (by[(10.0, 0.5)]["improved"], by[(10.0, 0.5)]["worse"]) == (1, 1)
+    (best,) = out.tables["pause_best"]
+    assert (best["best_p_s_p"], best["best_p_t_p"], best["best_p_p_vs_unpaused"]) == (0.3, 10.0, 1.5)
+    assert best["best_t99_s_p"] == 0.3 and best["unpaused_p_median"] == pytest.approx(0.125)
+    assert out.metrics["DW_2000Q_6_jf0.5_best_p_p_vs_unpaused"] == pytest.approx(1.5)
+
+
+def test_reverse_anneal_tells_optimal_from_excited_starts(tmp_path):
+    from atmexp.plots.aggregate.schedules import reverse_anneal
+
+    rows = []
+    for source, energy, p_low, p_high in (("sa", 2.0, 0.2, 1.0), ("steepest_descent", 3.0, 0.25, 0.0)):
+        for s_star, p in ((0.3, p_low), (0.9, p_high)):
+            row = _schedule_row("a", p, t99=50.0, schedule__initial_state=source, schedule__s_star=s_star)
+            row.update(initial_state_energy=energy, reference_energy=2.0, **{"instance.index": "28"})
+            rows.append(row)
+    out = reverse_anneal(rows, study=study_statistics(), options={}, fetch=None, out=tmp_path / "r.png")
+    assert (tmp_path / "r.png").stat().st_size > 0
+    by = {e["initial_state"]: e for e in out.tables["reverse_table"]}
+    assert by["sa"]["start_optimal"] and by["sa"]["initial_gap"] == 0.0
+    assert not by["steepest_descent"]["start_optimal"] and by["steepest_descent"]["initial_gap"] == 1.0
+    assert (by["sa"]["p_s0.3"], by["sa"]["p_s0.9"], by["sa"]["best_s_star"]) == (0.2, 1.0, 0.9)
+    assert (by["steepest_descent"]["best_s_star"], by["steepest_descent"]["best_p"]) == (0.3, 0.25)
+    summary = {(e["initial_state"], e["start_optimal"]): e for e in out.tables["reverse_summary"]}
+    assert summary[("steepest_descent", False)]["instances"] == 1
+    assert out.metrics["DW_2000Q_6_sa_optimal_start_p_s0.9"] == 1.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 import shutil
 import subprocess
@@ -42,10 +43,27 @@ STUDY = [
 
 APPENDIX = ["encodings_compare", "models_compare"]  # beyond the study's figures: its appendix
 BEYOND = ["tts_compare", "tune_chain_strength"]  # the study's questions asked of more solvers, or searched
+SCHEDULES = ["pause_sweep", "reverse_anneal"]  # anneal schedules on the emulated devices
 
 
 def test_one_experiment_per_study_result():
-    assert EXPERIMENTS == sorted(STUDY + APPENDIX + BEYOND)
+    assert EXPERIMENTS == sorted(STUDY + APPENDIX + BEYOND + SCHEDULES)
+
+
+@pytest.mark.parametrize("name", SCHEDULES)
+def test_schedule_experiments_pair_each_target_with_its_devices_functions(name):
+    """The swept hardware target picks the emulator's A(s), B(s): C16 the 2000Q's, P16 Advantage's."""
+    register_configs()
+    register_resolvers()
+    seen = {}
+    for target in ("chimera_c16", "pegasus_p16"):
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=[f"experiment={name}", f"embedding.target={target}"])
+        GlobalHydra.instance().clear()
+        validate(cfg)
+        seen[target] = cfg.solver.annealing_functions
+    assert seen == {"chimera_c16": "DW_2000Q_6", "pegasus_p16": "Advantage_system4.1"}
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -299,3 +317,80 @@ def test_shrunk_tts_compare_leaves_table_and_figure(module_cli):
         "pt_icm",
     }
     assert all(int(r["runs"]) == 3 for r in table)
+
+
+def _parent_and_table(cli, experiment: str, table: str):
+    client = cli.client()
+    exp = client.get_experiment_by_name(experiment)
+    runs = client.search_runs([exp.experiment_id])
+    (parent,) = [r for r in runs if r.data.tags.get("atmexp.role") == "sweep"]
+    kids = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    names = {a.path for a in client.list_artifacts(parent.info.run_id)}
+    assert {"summary.csv", "aggregate.csv", f"{table}.csv", "figures"} <= names
+    figures = {a.path for a in client.list_artifacts(parent.info.run_id, "figures")}
+    assert f"figures/{experiment}.png" in figures
+    path = client.download_artifacts(parent.info.run_id, f"{table}.csv", str(cli.tmp))
+    return parent, kids, list(csv.DictReader(io.StringIO(Path(path).read_text())))
+
+
+def test_shrunk_pause_sweep_leaves_table_and_figure(module_cli):
+    """Fig. 14's instance on both devices, the unpaused anneal (t_p = 0) and one pause at two s_p:
+    the children carry the device's functions and the schedule, the parent the per-point table
+    (the unpaused rows at ratio 1) and the figure."""
+    cli = module_cli
+    res = cli(
+        "experiment=pause_sweep",
+        "instance.index=28",
+        "embedding.chain_strength=0.5",
+        "schedule.t_p=0,10",
+        "schedule.s_p=0.3,0.5",
+        "solver.num_reads=300",
+        "metrics.bootstrap_resamples=50",
+        multirun=True,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    parent, kids, table = _parent_and_table(cli, "pause_sweep", "pause_table")
+    assert len(kids) == 8 and all(k.info.status == "FINISHED" for k in kids)
+    assert {(k.data.params["embedding.target"], k.data.params["solver.annealing_functions"]) for k in kids} == {
+        ("chimera_c16", "DW_2000Q_6"),
+        ("pegasus_p16", "Advantage_system4.1"),
+    }
+    for k in kids:
+        assert k.data.tags["schedule"] == "pause"
+        t_p = float(k.data.params["schedule.t_p"])
+        assert k.data.metrics["schedule_duration_us"] == pytest.approx(20.0 + t_p)
+        # t_p = 0: the linear anneal, given explicitly (3 collinear points), so through A(s), B(s)
+        assert len(json.loads(k.data.params["schedule_points"])) == (3 if t_p == 0 else 4)
+    assert len(table) == 8
+    for row in table:
+        if float(row["t_p"]) == 0:
+            assert float(row["p_vs_unpaused_median"]) == pytest.approx(1.0)
+    assert any(name.endswith("_best_p_p_vs_unpaused") for name in parent.data.metrics)
+
+
+def test_shrunk_reverse_anneal_leaves_table_and_figure(module_cli):
+    """Fig. 14's instance on the 2000Q from both sources at two s*: every child records its
+    source and the initial state's energy, the parent the table and the figure; from s* = 0.9
+    (past the freeze-out) the reads keep the initial state, so p is 1 exactly when it is optimal."""
+    cli = module_cli
+    res = cli(
+        "experiment=reverse_anneal",
+        "instance.index=28",
+        "embedding.target=chimera_c16",
+        "schedule.s_star=0.3,0.9",
+        "solver.num_reads=300",
+        "metrics.bootstrap_resamples=50",
+        multirun=True,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    parent, kids, table = _parent_and_table(cli, "reverse_anneal", "reverse_table")
+    assert len(kids) == 4 and all(k.info.status == "FINISHED" for k in kids)
+    assert {k.data.tags["initial_state"] for k in kids} == {"sa", "steepest_descent"}
+    for k in kids:
+        m = k.data.metrics
+        assert k.data.tags["schedule"] == "reverse" and "initial_state_energy" in m
+        if k.data.params["schedule.s_star"] == "0.9":
+            optimal = abs(m["initial_state_energy"] - m["reference_energy"]) < 1e-9
+            assert m["success_probability"] == (1.0 if optimal else 0.0)
+    assert {row["initial_state"] for row in table} == {"sa", "steepest_descent"}
+    assert all("p_s0.3" in row and "p_s0.9" in row for row in table)

@@ -18,7 +18,7 @@ import dimod
 import networkx as nx
 import pytest
 import requests
-from conftest import FAST, Cli, SapiService
+from conftest import FAST, Cli, SapiService, one_line_error
 
 from atmexp.sapi.solvers import make_solvers
 
@@ -279,15 +279,6 @@ def fcli(sapi, tmp_path):
     return cli
 
 
-def _one_line_error(res, *needles):
-    assert res.returncode == 2, res.stderr[-3000:]
-    errors = [line for line in (res.stdout + res.stderr).splitlines() if line.startswith("atmexp: error:")]
-    assert len(errors) == 1 and "Traceback" not in res.stderr, res.stderr[-3000:]
-    for needle in needles:
-        assert needle in errors[0], errors[0]
-    return errors[0]
-
-
 @pytest.mark.parametrize(
     "env, args, needles",
     [
@@ -320,7 +311,7 @@ def test_preflight_failures_exit_2_before_any_run(fcli, env, args, needles):
     if env.get("DWAVE_API_ENDPOINT") == "closed":
         env = {"DWAVE_API_ENDPOINT": f"http://127.0.0.1:{_closed_port()}/sapi/v2/"}
     fcli.env.update(env)
-    _one_line_error(fcli(*FAST, "solver=dwave_qpu", *args), *needles)
+    one_line_error(fcli(*FAST, "solver=dwave_qpu", *args), *needles)
     assert fcli.runs() == []
 
 
@@ -334,7 +325,7 @@ def test_unreachable_endpoint_fails_within_30_seconds(fcli):
     finally:
         for s in hole:
             s.close()
-    _one_line_error(res, "cannot reach the Solver API", "timed out")
+    one_line_error(res, "cannot reach the Solver API", "timed out")
     assert elapsed < 30
     assert fcli.runs() == []
 
@@ -361,7 +352,7 @@ def test_unreachable_endpoint_fails_within_30_seconds(fcli):
 def test_failures_while_running_exit_2_and_leave_a_failed_run(fcli, args, needles):
     """Found only by embedding, or by the service: one line, exit 2, the run FAILED with the error
     and without samples."""
-    line = _one_line_error(fcli(*FAST, "solver=dwave_qpu", *args), *needles)
+    line = one_line_error(fcli(*FAST, "solver=dwave_qpu", *args), *needles)
     (run,) = fcli.runs()
     assert (
         run.info.status == "FAILED" and run.data.tags["atmexp.error"] == "UserError: " + line[len("atmexp: error: ") :]

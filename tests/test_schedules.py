@@ -12,7 +12,7 @@ from pathlib import Path
 
 import dimod
 import pytest
-from conftest import FAST, Cli
+from conftest import FAST, Cli, one_line_error
 
 from atmexp.config import validate
 from atmexp.errors import UserError
@@ -234,17 +234,9 @@ def test_a_solver_that_is_not_qpu_shaped_refuses_a_schedule(compose_cfg, solver)
     validate(compose_cfg([f"solver={solver}", "schedule=linear"]))
 
 
-def _one_line_error(res, *needles):
-    assert res.returncode == 2, res.stderr[-3000:]
-    errors = [line for line in (res.stdout + res.stderr).splitlines() if line.startswith("atmexp: error:")]
-    assert len(errors) == 1 and "Traceback" not in res.stderr, res.stderr[-3000:]
-    for needle in needles:
-        assert needle in errors[0], errors[0]
-
-
 def test_bad_schedule_through_the_cli_exits_2_before_any_run(cli: Cli):
-    _one_line_error(cli("schedule=quench", "schedule.slope=2"), "schedule.slope=2", "rule max_slope")
-    _one_line_error(cli("solver=sa", "schedule=reverse"), "schedule=reverse needs a QPU-shaped solver")
+    one_line_error(cli("schedule=quench", "schedule.slope=2"), "schedule.slope=2", "rule max_slope")
+    one_line_error(cli("solver=sa", "schedule=reverse"), "schedule=reverse needs a QPU-shaped solver")
     assert cli.runs() == []
 
 

@@ -2,11 +2,11 @@
 
 A figure is a function registered in :data:`FIGURES` by the module of its family (``instances``:
 the study's Figs. 2–7; ``exact``: Figs. 8–11; ``annealing``: Figs. 12–16 and Tables I–II;
-``compare``: encodings, models and solvers side by side). It takes the FINISHED child rows (params
-and metrics by name), keyword-only the study's published statistics, the experiment's
-``aggregate.options``, a ``fetch(run_id, path)`` for child artifacts (None when missing) and the
-PNG path, and returns a :class:`FigureResult`. The numbers it draws come from
-:mod:`atmexp.metrics.tables`.
+``compare``: encodings, models and solvers side by side; ``schedules``: pauses and reverse
+anneals). It takes the FINISHED child rows (params and metrics by name), keyword-only the study's
+published statistics, the experiment's ``aggregate.options``, a ``fetch(run_id, path)`` for child
+artifacts (None when missing) and the PNG path, and returns a :class:`FigureResult`. The numbers it
+draws come from :mod:`atmexp.metrics.tables`.
 
 The family modules import matplotlib in their functions, not at import: the registry imports them
 to check ``aggregate.figure`` before a sweep starts.

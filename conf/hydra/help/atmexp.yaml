@@ -21,8 +21,8 @@ header: |
                                                      task=replay task.run_id=<run id>
     atmexp --cfg job [overrides]                     print the composed config and stop
 
-  The README (README.md in the checkout) documents every group, task and experiment, with measured
-  runtimes; `make ui` opens the MLflow UI on the runs.
+  The documentation site (`make docs`, or docs/ in the checkout) documents every group, task and
+  experiment, with measured runtimes; `make ui` opens the MLflow UI on the runs.
 
 footer: |
   Hydra's own flags: atmexp --hydra-help
