@@ -4,10 +4,12 @@
     python bench/bench_exact.py --dmax 60 --steps 1,4 --timeout 600 --encoding order
     python bench/bench_exact.py --dmax 18 --steps 3 --cross-check  # order vs direct, same optima
     python bench/bench_exact.py --dmax 60 --encoding order_side --baseline order:g3
+    python bench/bench_exact.py --dmax 18 --baseline cpsat:1     # CP-SAT (1 worker) beside RC2
 
 ``--baseline ENCODING:SOLVER`` also solves every component that way in the same run and prints, per
 Δ_d, its counts, the ratio of total times (baseline / this) and the lower bounds of both on every
-component either leaves open; their optima must agree (counted as mismatches).
+component either leaves open; their optima must agree (counted as mismatches). ``--baseline
+cpsat:W`` solves the baseline with CP-SAT on W workers instead (atmexp.exact.cpsat_model).
 
 For each (d_max, Δ_d) it prints the number of components solved, proven optimal, proven
 infeasible and timed out, the time of the largest component (with its status and bounds), the slowest
@@ -42,6 +44,7 @@ import pysat  # noqa: E402
 from atmexp.conflicts.cluster import cluster_conflicts  # noqa: E402
 from atmexp.conflicts.detect import detect_raw_conflicts  # noqa: E402
 from atmexp.data.trajdata import read_trajdata  # noqa: E402
+from atmexp.exact.cpsat_model import solve_delays_cpsat  # noqa: E402
 from atmexp.exact.delay_maxsat import DEFAULT_SOLVER, ENCODINGS, solve_delays  # noqa: E402
 from atmexp.instances.graph import components  # noqa: E402
 from atmexp.qubo.model import DelayGrid  # noqa: E402
@@ -97,9 +100,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.baseline:
         base_enc, _, base_solver = args.baseline.partition(":")
-        if base_enc not in ENCODINGS:
-            ap.error(f"--baseline: encoding must be one of {', '.join(ENCODINGS)}, not {base_enc!r}")
-        base_solver = base_solver or DEFAULT_SOLVER
+        if base_enc == "cpsat":
+            base_solver = int(base_solver or 1)  # CP-SAT's workers
+        elif base_enc not in ENCODINGS:
+            ap.error(f"--baseline: encoding must be one of {', '.join(ENCODINGS)} or cpsat, not {base_enc!r}")
+        else:
+            base_solver = base_solver or DEFAULT_SOLVER
     if args.validity:
         return validity_main(args)
 
@@ -154,7 +160,9 @@ def main(argv: list[str] | None = None) -> int:
                     alt = solve_delays(c.instance, grid=grid, encoding=other, timeout_s=args.timeout)
                     row["cross_check"] = alt.status
                     mismatches += disagree(sol, alt)
-                if args.baseline:
+                if args.baseline and base_enc == "cpsat":
+                    alt = solve_delays_cpsat(c.instance, grid=grid, timeout_s=args.timeout, num_workers=base_solver)
+                elif args.baseline:
                     alt = solve_delays(
                         c.instance,
                         grid=grid,
@@ -164,6 +172,7 @@ def main(argv: list[str] | None = None) -> int:
                         exhaust=not args.no_exhaust,
                         minz=not args.no_minz,
                     )
+                if args.baseline:
                     row.update(
                         baseline_status=alt.status, baseline_lower_bound=alt.lower_bound, baseline_time_s=alt.time_s
                     )

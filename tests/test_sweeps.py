@@ -24,8 +24,6 @@ METRICS = {
     "success_probability",
     "r99",
     "t99_us",
-    "c_max",
-    "physical_qubits",
     "optimal_total_delay",
     "feasible_fraction",
     "time_sampling_s",

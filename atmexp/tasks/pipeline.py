@@ -1,8 +1,12 @@
 """task=pipeline: one experiment end to end.
 
-instance → QUBO (in the configured encoding) → exact reference → embedding → samples → metrics,
+instance → QUBO (in the configured encoding) → embedding → exact reference → samples → metrics,
 each a plain stage function; this task only wires them together, caches what is expensive and
-hands the results to the run recorder. ``task.compare_targets`` embeds the same QUBO on further
+hands the results to the run recorder. The embedding stage runs where it is used (:func:`embeds`):
+for a solver that samples the embedded problem, and for a logical one only with
+``embedding.measure=true`` (its sizes alone); skipped, the run has the tag ``embedding_status``
+``skipped`` and no embedding metrics or ``embedding.json`` (docs/configuration.md, "Embedding
+sizes of a logical run"). ``task.compare_targets`` embeds the same QUBO on further
 hardware graphs and logs their sizes beside the sampled target's (``physical_qubits_<target>``).
 The run records its anneal schedule (``schedule.json``, the param ``schedule_points``, the metric
 ``schedule_duration_us`` and the tag ``schedule``); a reverse anneal starts from the initial state
@@ -59,11 +63,25 @@ log = logging.getLogger(__name__)
 class ExactTaskConfig:
     """A task that scores samples against an exact reference. The exact stages stop after
     ``exact_timeout_s`` (then the run records the bound reached); the QUBO minimum is computed
-    exactly up to ``qubo_exact_max_variables`` when the penalty weights are not certified."""
+    exactly up to ``qubo_exact_max_variables`` when the penalty weights are not certified. The
+    delay optimum is RC2's (``exact_solver=rc2``) or CP-SAT's (``cpsat``, on ``cpsat_num_workers``
+    workers, seeded by ``cpsat_seed``; docs/model.md §7)."""
 
     name: str = "pipeline"
     exact_timeout_s: float = 600.0
     qubo_exact_max_variables: int = 60
+    exact_solver: str = "rc2"
+    cpsat_num_workers: int = 1
+    cpsat_seed: int = 0
+
+
+def check_exact(cfg) -> None:
+    """The rules of :class:`ExactTaskConfig`'s keys."""
+    from atmexp.exact.cpsat_model import EXACT_SOLVERS
+
+    check_choice("task.exact_solver", cfg.exact_solver, EXACT_SOLVERS)
+    if cfg.cpsat_num_workers < 1:
+        raise UserError(f"task.cpsat_num_workers={cfg.cpsat_num_workers} must be >= 1")
 
 
 @dataclass
@@ -74,15 +92,29 @@ class PipelineConfig(ExactTaskConfig):
     compare_targets: list[str] = field(default_factory=list)
 
 
+def embeds(solver, emb_cfg) -> bool:
+    """Whether a run of ``solver`` (a solver or its class) embeds the QUBO: always when it samples
+    the embedded problem or opens a device, and for a solver on the logical QUBO only when
+    ``embedding.measure`` asks for the embedding's sizes."""
+    return bool(solver.embedded or solver.opens_device or emb_cfg.measure)
+
+
 def check(cfg, root) -> None:
+    check_exact(cfg)
     for name in cfg.compare_targets:
         check_choice("task.compare_targets[]", name, TARGETS)
+    solver = SOLVERS.get(root.solver.name)
+    if cfg.compare_targets and not embeds(solver, root.embedding):
+        raise UserError(
+            f"task.compare_targets embeds the QUBO on further targets, but solver={root.solver.name} "
+            "samples the logical QUBO and embeds nothing: set embedding.measure=true for the sizes"
+        )
     schedule = getattr(root, "schedule", None)
     if not is_linear(schedule):
         kind_of(schedule).check(schedule, root)  # its own rules first (they run again with its group)
         if is_reverse(build(schedule, anneal_time_us=root.solver.anneal_time_us)):
             INITIAL_STATES.check(schedule.initial_state)
-    SOLVERS.get(root.solver.name).preflight(root.solver)  # no credentials, no run
+    solver.preflight(root.solver)  # no credentials, no run
 
 
 class StageTimer:
@@ -343,40 +375,54 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
     )
 
     # Before the exact stage: on a device, a problem that does not fit stops the job at once.
-    with timer("embedding"):
-        target = make_target_for(emb_cfg, solver.target)
-        embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
-    log.info(
-        "embedding on %s (%s): %s, %d physical qubits%s",
-        target.name,
-        emb_cfg.strategy,
-        embedding.status,
-        embedding.physical_qubits,
-        " (cached)" if hit else "",
-    )
-    if solver.opens_device and not embedding.ok:
-        tries = (
-            f"{emb_cfg.tries} tries of {emb_cfg.timeout_s:g} s" if emb_cfg.strategy == "minorminer" else "its one try"
+    embedding: Embedding | None = None
+    target: Target | None = None
+    hit = False
+    if embeds(solver, emb_cfg):
+        with timer("embedding"):
+            target = make_target_for(emb_cfg, solver.target)
+            embedding, hit = make_embedding(qubo, emb_cfg, target, cache)
+        log.info(
+            "embedding on %s (%s): %s, %d physical qubits%s",
+            target.name,
+            emb_cfg.strategy,
+            embedding.status,
+            embedding.physical_qubits,
+            " (cached)" if hit else "",
         )
-        raise UserError(
-            f"the problem ({qubo.num_logical_qubits} logical qubits, {qubo.num_couplers} couplers) does "
-            f"not fit {target.name}'s working graph ({target.graph.number_of_nodes()} qubits): "
-            f"embedding={emb_cfg.strategy} found no embedding in {tries}"
+        if solver.opens_device and not embedding.ok:
+            tries = (
+                f"{emb_cfg.tries} tries of {emb_cfg.timeout_s:g} s"
+                if emb_cfg.strategy == "minorminer"
+                else "its one try"
+            )
+            raise UserError(
+                f"the problem ({qubo.num_logical_qubits} logical qubits, {qubo.num_couplers} couplers) does "
+                f"not fit {target.name}'s working graph ({target.graph.number_of_nodes()} qubits): "
+                f"embedding={emb_cfg.strategy} found no embedding in {tries}"
+            )
+        rec.log_json(embedding.to_dict(), "embedding.json")
+    else:
+        log.info(
+            "embedding skipped: solver=%s samples the logical QUBO (embedding.measure=true embeds it for its sizes)",
+            solver.name,
         )
-    rec.log_json(embedding.to_dict(), "embedding.json")
 
     with timer("exact"):
         reference = make_reference(qubo, cfg.task, cache)
     log.info("exact: %s, total delay %s, reference %s", reference.status, reference.total_delay, reference.label)
     record = common_record(instance, qubo, reference, qubo_notes)
     record.tags.update(device_kind=solver.device_kind, solver=solver.name)
-    record.tags.update(
-        embedding_status=embedding.status,
-        embedding_cache="hit" if hit else "miss",
-        target=target.name,
-        target_removed_qubits=str(len(target.removed)),
-    )
-    record.values.update(_embedding_metrics(embedding))
+    if embedding is None:
+        record.tags["embedding_status"] = "skipped"
+    else:
+        record.tags.update(
+            embedding_status=embedding.status,
+            embedding_cache="hit" if hit else "miss",
+            target=target.name,
+            target_removed_qubits=str(len(target.removed)),
+        )
+        record.values.update(_embedding_metrics(embedding))
     if schedule is not None:
         record.tags["schedule"] = schedule["kind"]
         record.values["schedule_duration_us"] = schedule["duration_us"]
@@ -392,10 +438,10 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
         )
 
     chain_strength = None
-    if embedding.ok:
+    if embedding is not None and embedding.ok:
         chain_strength = _chain_strength(qubo, embedding, target, emb_cfg)
         record.values.update(embedded_values(qubo, embedding, target, chain_strength))
-    if cfg.task.compare_targets:
+    if cfg.task.compare_targets and embedding is not None:  # check() refused them without one
         record.values.update(_per_target(qubo, embedding, target, emb_cfg))
         for name in cfg.task.compare_targets:
             if name == target.name:
@@ -423,7 +469,7 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
                 solver,
                 qubo.bqm,
                 target=target,
-                chains=embedding.chains,
+                chains=embedding.chains if embedding is not None else None,
                 chain_strength=chain_strength,
                 chain_break=emb_cfg.chain_break,
             )

@@ -29,6 +29,7 @@ from atmexp.tasks.pipeline import (
     ExactTaskConfig,
     StageTimer,
     bootstrap_of,
+    check_exact,
     common_record,
     finish,
     model_outcome,
@@ -53,6 +54,7 @@ class ReplayConfig(ExactTaskConfig):
 
 
 def check(cfg, root) -> None:
+    check_exact(cfg)
     if OmegaConf.is_missing(cfg, "run_id"):
         raise UserError("task.run_id is required: give task.run_id=<the MLflow run id whose samples to re-analyse>")
 

@@ -53,17 +53,27 @@ def make_qubo(instance: Instance, cfg, cache: DiskCache | None = None) -> tuple[
 
 
 def make_reference(qubo: Qubo, task, cache: DiskCache) -> Reference:
-    from atmexp.exact import solve_delays
+    """The reference of ``qubo`` from the exact delay optimum by ``task.exact_solver`` (rc2, the
+    default, or cpsat with ``task.cpsat_num_workers`` and ``task.cpsat_seed``; docs/model.md §7)."""
+    from atmexp.exact.cpsat_model import exact_delays
 
+    exact_solver = getattr(task, "exact_solver", "rc2")
+    key = {
+        "instance": qubo.instance.fingerprint,
+        "grid": [qubo.grid.delay_step, qubo.grid.max_delay],
+        "delta_t": qubo.delta_t,
+        "timeout_s": task.exact_timeout_s,
+    }
+    options = {}
+    if exact_solver != "rc2":  # RC2's key stays as it was, so its cached optima are reused
+        options = {"num_workers": getattr(task, "cpsat_num_workers", 1), "seed": getattr(task, "cpsat_seed", 0)}
+        key |= {"exact_solver": exact_solver} | options
     solution, _ = cache.get_or_compute(
         "delay_optimum",
-        {
-            "instance": qubo.instance.fingerprint,
-            "grid": [qubo.grid.delay_step, qubo.grid.max_delay],
-            "delta_t": qubo.delta_t,
-            "timeout_s": task.exact_timeout_s,
-        },
-        lambda: solve_delays(qubo.instance, grid=qubo.grid, timeout_s=task.exact_timeout_s),
+        key,
+        lambda: exact_delays(
+            qubo.instance, grid=qubo.grid, exact_solver=exact_solver, timeout_s=task.exact_timeout_s, **options
+        ),
     )
     return resolve_reference(
         qubo, solution, max_qubo_variables=task.qubo_exact_max_variables, timeout_s=task.exact_timeout_s, cache=cache

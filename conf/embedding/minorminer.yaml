@@ -7,6 +7,8 @@
 #   absolute | relative (to the largest embedded |coefficient|) | uniform_torque_compensation (prefactor)
 # chain_break: minimize_energy | majority_vote | discard
 # cache: reuse an embedding computed before for the same (QUBO structure, target, settings, seed)
+# measure: embed for a solver on the logical QUBO too (sa, tabu, ...), for the sizes alone; a solver
+#          that samples the embedded problem always embeds (docs/configuration.md)
 defaults:
   - /schema.embedding.minorminer
 strategy: minorminer

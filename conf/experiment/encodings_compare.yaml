@@ -20,6 +20,7 @@ embedding:
   target: chimera_c16
   tries: 5
   timeout_s: 60.0
+  measure: true                    # the embedding sizes are reported, whatever the solver
   chain_strength: 1.0              # |J_F| = the largest embedded |coefficient|: the same scale in
   chain_strength_mode: relative    # every encoding (their coefficients differ by large factors)
 solver:

@@ -22,6 +22,7 @@ embedding:
   target: chimera_c16
   tries: 2                         # the manoeuvre and global models reach thousands of qubits:
   timeout_s: 20.0                  # past C16's reach, a failed search should not take minutes
+  measure: true                    # the embedding sizes are reported, whatever the solver
   chain_strength: 1.0
   chain_strength_mode: relative
 solver:

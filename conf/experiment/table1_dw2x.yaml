@@ -13,6 +13,7 @@ embedding:
   target: chimera_c12
   tries: 5
   timeout_s: 60.0
+  measure: true                    # the embedding sizes are reported, whatever the solver
 tracking:
   experiment: table1_dw2x
 aggregate:

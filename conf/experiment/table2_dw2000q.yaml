@@ -13,6 +13,7 @@ embedding:
   target: chimera_c16
   tries: 5
   timeout_s: 60.0
+  measure: true                    # the embedding sizes are reported, whatever the solver
 tracking:
   experiment: table2_dw2000q
 aggregate:

@@ -45,6 +45,11 @@ class EmbeddingConfig:
     the embedded Ising model (the study's units), and in ``uniform_torque_compensation`` mode it
     is that method's prefactor (dwave-system's default 1.414). ``chain_break`` resolves broken
     chains (:mod:`atmexp.embedding.chain_breaks`).
+
+    ``measure``: embed for a solver that samples the logical QUBO too, for the embedding's sizes
+    alone (``physical_qubits``, chain lengths, the embedded C_max). A solver that samples the
+    embedded problem always embeds; a logical one skips the stage unless this is true
+    (docs/configuration.md, "Embedding sizes of a logical run").
     """
 
     strategy: str = "minorminer"
@@ -61,6 +66,7 @@ class EmbeddingConfig:
     chain_strength_mode: str = "absolute"
     chain_break: str = "minimize_energy"
     cache: bool = True
+    measure: bool = False
 
 
 class Strategy:
