@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import time
 
-from atmexp.exact.delay_maxsat import DelaySolution, SolvesExactly, solve_delays
+from atmexp.exact.delay_maxsat import DelaySolution, PartResult, SolvesExactly, solve_delays, solve_parts
 from atmexp.exact.delay_parts import DelayPart, reduce_instance
 from atmexp.instances.instance import Instance
 from atmexp.qubo.grid import DelayGrid
@@ -146,60 +146,24 @@ def solve_delays_cpsat(
         return instance.solve_exact(timeout_s=timeout_s)
     t0 = time.perf_counter()
     deadline = t0 + timeout_s if timeout_s else None
-    step = grid.delay_step
     parts, free = reduce_instance(instance, grid, delta_t)
-    n_cons = sum(len(p.pairs) for p in parts)
-    lower = upper = 0.0
-    best: dict[int, int] | None = {f: 0 for f in free}
-    status = "optimal"
-    for part in parts:
+
+    def solve(part: DelayPart, index: int) -> PartResult:
         left = None if deadline is None else deadline - time.perf_counter()
-        if left is not None and left <= 0:
-            st, values, lo, hi = "timeout", None, 0.0, math.inf
-        else:
-            st, values, lo, hi = solve_part(part, time_limit_s=left, num_workers=num_workers, seed=seed)
-        if st == "infeasible":
-            elapsed = time.perf_counter() - t0
-            return DelaySolution(
-                "infeasible", None, None, math.inf, elapsed, "cpsat", n_cons, "ortools-cpsat", num_parts=len(parts)
-            )
-        if st == "timeout":
-            status = "timeout"
-        lower += lo
-        upper += hi
-        if best is not None and values is not None:
-            best.update(zip(part.flights, values))
-        else:
-            best = None
-    elapsed = time.perf_counter() - t0
-    best_delays = {f: step * best[f] for f in instance.flights} if best is not None else None
-    if status == "optimal":
-        total = sum(c * best_delays[f] for f, c in zip(instance.flights, instance.cost_weights))
-        return DelaySolution(
-            "optimal",
-            total,
-            best_delays,
-            float(total),
-            elapsed,
-            "cpsat",
-            n_cons,
-            "ortools-cpsat",
-            upper_bound=float(total),
-            best_delays=best_delays,
-            num_parts=len(parts),
-        )
-    return DelaySolution(
-        "timeout",
-        None,
-        None,
-        float(lower * step),
-        elapsed,
-        "cpsat",
-        n_cons,
-        "ortools-cpsat",
-        upper_bound=float(upper * step) if best is not None else math.inf,
-        best_delays=best_delays,
-        num_parts=len(parts),
+        st, values, lo, hi = solve_part(part, time_limit_s=left, num_workers=num_workers, seed=seed)
+        return PartResult(st, values if st == "optimal" else None, lo, hi, values, len(part.pairs))
+
+    return solve_parts(
+        instance,
+        parts,
+        free,
+        step=grid.delay_step,
+        t0=t0,
+        deadline=deadline,
+        solve=solve,
+        encoding="cpsat",
+        solver="ortools-cpsat",
+        num_clauses=sum(len(p.pairs) for p in parts),
     )
 
 

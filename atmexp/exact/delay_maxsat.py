@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -95,7 +96,7 @@ class SolvesExactly(Protocol):
 
 
 @dataclass(frozen=True)
-class _PartResult:
+class PartResult:
     status: str
     values: list[int] | None  # optimal a (steps) when optimal
     lower: float  # steps
@@ -113,7 +114,7 @@ def _solve_part(
     minz: bool,
     deadline: float | None,
     start: list[int] | None,
-) -> _PartResult:
+) -> PartResult:
     """RC2 on one part from the feasible ``start`` (None: no upper bound); the module docstring."""
     nbr = part.neighbours()
     enc = DELAY_ENCODINGS[encoding]
@@ -145,12 +146,12 @@ def _solve_part(
         res, cost = rc2.result, rc2.cost
     if res is True:
         values = enc.values(model, part, var)
-        return _PartResult("optimal", values, float(part.cost(values)), float(part.cost(values)), values, n_clauses)
+        return PartResult("optimal", values, float(part.cost(values)), float(part.cost(values)), values, n_clauses)
     if res == "bound":
-        return _PartResult("optimal", best, upper, upper, best, n_clauses)
+        return PartResult("optimal", best, upper, upper, best, n_clauses)
     if res is False:
-        return _PartResult("infeasible", None, math.inf, math.inf, None, n_clauses)
-    return _PartResult("timeout", None, float(cost), upper, best, n_clauses)
+        return PartResult("infeasible", None, math.inf, math.inf, None, n_clauses)
+    return PartResult("timeout", None, float(cost), upper, best, n_clauses)
 
 
 def _feasible_starts(parts: list[DelayPart], *, solver: str, deadline: float | None) -> list[list[int] | None] | None:
@@ -212,21 +213,48 @@ def solve_delays(
         return DelaySolution(
             "infeasible", None, None, math.inf, time.perf_counter() - t0, encoding, 0, num_parts=len(parts)
         )
+
+    def solve(part: DelayPart, index: int) -> PartResult:
+        return _solve_part(
+            part, encoding=encoding, solver=solver, exhaust=exhaust, minz=minz, deadline=deadline, start=starts[index]
+        )
+
+    return solve_parts(instance, parts, free, step=step, t0=t0, deadline=deadline, solve=solve, encoding=encoding)
+
+
+def solve_parts(
+    instance: Instance,
+    parts: list[DelayPart],
+    free: list[int],
+    *,
+    step: int,
+    t0: float,
+    deadline: float | None,
+    solve: Callable[[DelayPart, int], PartResult],
+    encoding: str,
+    solver: str = "pysat-rc2",
+    num_clauses: int | None = None,
+) -> DelaySolution:
+    """The instance's solution from its parts', solved in turn by ``solve(part, index)`` under one
+    ``deadline`` (a part reached after it is a timeout): the bounds add up, one infeasible part
+    makes the instance infeasible, one timeout makes it a timeout; ``free`` flights (in no part)
+    take delay 0. ``num_clauses``: the count to report, else the parts' clauses summed."""
     lower = upper = 0.0
     opt: dict[int, int] = {f: 0 for f in free}
     best: dict[int, int] | None = {f: 0 for f in free}
     status, n_clauses = "optimal", 0
-    for part, start in zip(parts, starts):
+    for index, part in enumerate(parts):
         if deadline is not None and time.perf_counter() >= deadline:
-            r = _PartResult("timeout", None, 0.0, math.inf, None, 0)
+            r = PartResult("timeout", None, 0.0, math.inf, None, 0)
         else:
-            r = _solve_part(
-                part, encoding=encoding, solver=solver, exhaust=exhaust, minz=minz, deadline=deadline, start=start
-            )
+            r = solve(part, index)
         n_clauses += r.num_clauses
         if r.status == "infeasible":
             elapsed = time.perf_counter() - t0
-            return DelaySolution("infeasible", None, None, math.inf, elapsed, encoding, n_clauses, num_parts=len(parts))
+            reported = n_clauses if num_clauses is None else num_clauses
+            return DelaySolution(
+                "infeasible", None, None, math.inf, elapsed, encoding, reported, solver, num_parts=len(parts)
+            )
         if r.status == "timeout":
             status = "timeout"
         lower += r.lower
@@ -238,6 +266,7 @@ def solve_delays(
         else:
             best = None
     elapsed = time.perf_counter() - t0
+    n_clauses = n_clauses if num_clauses is None else num_clauses
     to_minutes = lambda a: {f: step * a[f] for f in instance.flights}  # noqa: E731
     if status == "optimal":
         delays = to_minutes(opt)
@@ -250,6 +279,7 @@ def solve_delays(
             elapsed,
             encoding,
             n_clauses,
+            solver,
             upper_bound=float(total),
             best_delays=delays,
             num_parts=len(parts),
@@ -263,6 +293,7 @@ def solve_delays(
         elapsed,
         encoding,
         n_clauses,
+        solver,
         upper_bound=float(upper * step) if best is not None else math.inf,
         best_delays=best_delays,
         num_parts=len(parts),
