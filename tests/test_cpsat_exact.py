@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from atmexp.exact.delay_parts import DelayPart
 from atmexp.instances.generator import random_instance
 from atmexp.models.interstitial_delay import InterstitialConfig, InterstitialDelay
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
+from atmexp.tasks.pipeline import ExactTaskConfig
 from atmexp.tasks.stages import make_reference
 
 
@@ -124,9 +124,9 @@ def test_exact_stage_choice(tmp_path):
     inst, grid = _instance(1)
     qubo = build_qubo(inst, grid=grid, weights=PenaltyWeights())
     base = dict(exact_timeout_s=60.0, qubo_exact_max_variables=0)
-    rc2 = make_reference(qubo, SimpleNamespace(**base), DiskCache(str(tmp_path)))
+    rc2 = make_reference(qubo, ExactTaskConfig(**base), DiskCache(str(tmp_path)))
     cp = make_reference(
-        qubo, SimpleNamespace(**base, exact_solver="cpsat", cpsat_num_workers=1, cpsat_seed=3), DiskCache(str(tmp_path))
+        qubo, ExactTaskConfig(**base, exact_solver="cpsat", cpsat_num_workers=1, cpsat_seed=3), DiskCache(str(tmp_path))
     )
     assert cp.solution.solver == "ortools-cpsat" and rc2.solution.solver == "pysat-rc2"
     assert cp.total_delay == rc2.total_delay == brute_force(inst, grid)

@@ -57,7 +57,7 @@ def make_reference(qubo: Qubo, task, cache: DiskCache) -> Reference:
     default, or cpsat with ``task.cpsat_num_workers`` and ``task.cpsat_seed``; docs/model.md §7)."""
     from atmexp.exact.cpsat_model import exact_delays
 
-    exact_solver = getattr(task, "exact_solver", "rc2")
+    exact_solver = task.exact_solver
     key = {
         "instance": qubo.instance.fingerprint,
         "grid": [qubo.grid.delay_step, qubo.grid.max_delay],
@@ -66,7 +66,7 @@ def make_reference(qubo: Qubo, task, cache: DiskCache) -> Reference:
     }
     options = {}
     if exact_solver != "rc2":  # RC2's key stays as it was, so its cached optima are reused
-        options = {"num_workers": getattr(task, "cpsat_num_workers", 1), "seed": getattr(task, "cpsat_seed", 0)}
+        options = {"num_workers": task.cpsat_num_workers, "seed": task.cpsat_seed}
         key |= {"exact_solver": exact_solver} | options
     solution, _ = cache.get_or_compute(
         "delay_optimum",
