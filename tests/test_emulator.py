@@ -338,7 +338,7 @@ def test_unknown_kernel_lists_the_allowed_ones():
 
 @pytest.mark.parametrize("low", [-1, 0])
 def test_histogram_is_numpys_unique_of_rows(low):
-    from atmexp.solvers.emulator.sampler import _histogram
+    from atmexp.solvers.emulator.rows import histogram as _histogram
 
     rng = np.random.default_rng(3)
     for width in (1, 7, 8, 9, 61):

@@ -17,7 +17,17 @@ from atmexp.solvers.emulator import kernel_numpy
 from atmexp.solvers.emulator.backends import anneal_backend
 from atmexp.solvers.emulator.compiled import anneal_compiled
 from atmexp.solvers.emulator.model import OrderedModel, auto_scale_factor, order_model, precision
-from atmexp.solvers.emulator.schedule import Path, Sweeps, linear_path, path_of, thermal_sweeps, uniform_sweeps
+from atmexp.solvers.emulator.rows import PerBatch, histogram, histogram_of_keys
+from atmexp.solvers.emulator.schedule import (
+    Path,
+    Sweeps,
+    initial_spins,
+    linear_path,
+    path_of,
+    schedule_info,
+    thermal_sweeps,
+    uniform_sweeps,
+)
 from atmexp.solvers.emulator.settings import EmulatorSettings
 from atmexp.solvers.emulator.timing import (
     ANNEALING_TIME_RANGE_US,
@@ -43,59 +53,9 @@ def _topology_of(graph: nx.Graph) -> tuple[str | None, list[int] | None]:
     return None, None
 
 
-def _histogram(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(states, axis=0, return_index=True, return_counts=True)[1:]`` for rows of ±1 or
-    0/1: the first row of each distinct one, and its count, in the same order as numpy's. Rows
-    packed to bits (first variable the most significant) compare as bytes exactly as the rows
-    compare lexicographically, and sorting them as opaque keys of 1/8 the size is far faster than
-    numpy's sort of structured rows (``docs/emulator.md``)."""
-    if states.shape[1] == 0:
-        return np.zeros(1, np.int64), np.array([len(states)], np.int64)
-    return _histogram_of_keys(np.packbits(states > 0, axis=1))
-
-
-def _histogram_of_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_histogram` of the rows whose ``np.packbits(rows > 0, axis=1)`` are ``keys``."""
-    _, first, counts = np.unique(
-        keys.view(np.dtype((np.void, keys.shape[1]))).ravel(), return_index=True, return_counts=True
-    )
-    return first, counts
-
-
-class _PerBatch:
-    """The work per read that follows the anneal, done by :func:`_anneal_compiled`'s worker on
-    each kernel call's rows as soon as they are final, while the other threads anneal on: the
-    rows in the model's vartype, their energies (dimod's), their histogram keys (of the rows in the
-    model's order, so that the histogram lists distinct rows in :func:`_histogram`'s order), and then
-    the rows' columns in ``sorted_labels``' order, the order ``SampleSet.from_samples`` would
-    otherwise gather them into on one thread (dimod 0.12 gathers even labels already sorted)."""
-
-    def __init__(self, bqm: dimod.BinaryQuadraticModel, labels: list, *, num_reads: int, histogram: bool):
-        self.bqm, self.labels = bqm, labels
-        try:  # as from_samples sorts: stably, and not at all for labels Python cannot order
-            perm = sorted(range(len(labels)), key=labels.__getitem__)
-        except TypeError:
-            perm = list(range(len(labels)))
-        self.perm = None if perm == list(range(len(labels))) else np.array(perm, np.int64)
-        self.sorted_labels = [labels[k] for k in perm]
-        self.energies = np.empty(num_reads)
-        self.keys = np.empty((num_reads, -(-len(labels) // 8)), np.uint8) if histogram else None
-
-    def __call__(self, first: int, rows: np.ndarray) -> None:
-        if self.bqm.vartype is dimod.BINARY:
-            rows += 1
-            rows //= 2
-        stop = first + len(rows)
-        self.energies[first:stop] = self.bqm.energies((rows, self.labels))
-        if self.keys is not None:
-            self.keys[first:stop] = np.packbits(rows > 0, axis=1)
-        if self.perm is not None:
-            rows[:] = rows[:, self.perm]
-
-
 #: What an anneal returns: the final states (num_reads × n, int8, in ``bqm``'s vartype), the
-#: threads used and the per-read work already done (:class:`_PerBatch`), if any.
-Annealed = tuple[np.ndarray, int, _PerBatch | None]
+#: threads used and the per-read work already done (:class:`PerBatch`), if any.
+Annealed = tuple[np.ndarray, int, PerBatch | None]
 
 
 def _anneal_numba(
@@ -113,7 +73,7 @@ def _anneal_numba(
 ) -> Annealed:
     """The compiled anneal (:mod:`atmexp.solvers.emulator.compiled`), each kernel call's rows
     finished (vartype, energies, histogram keys) in its worker thread."""
-    per_batch = _PerBatch(bqm, model.labels, num_reads=num_reads, histogram=histogram)
+    per_batch = PerBatch(bqm, model.labels, num_reads=num_reads, histogram=histogram)
     states, threads = anneal_compiled(
         model,
         num_reads=num_reads,
@@ -160,45 +120,6 @@ def _anneal_numpy(
     if bqm.vartype is dimod.BINARY:
         states = (states + 1) // 2
     return states, 1, None
-
-
-def _initial_spins(initial_state: Mapping, variables: list, vartype) -> np.ndarray:
-    """``initial_state`` (variable → ±1, or 0/1 for a BINARY model) as ±1 int8 in ``variables``'
-    order; ``ValueError`` for a missing variable or a value of the wrong vartype."""
-    allowed = (0, 1) if vartype is dimod.BINARY else (-1, 1)
-    out = np.empty(len(variables), np.int8)
-    for k, x in enumerate(variables):
-        if x not in initial_state:
-            raise ValueError(f"initial_state has no value for variable {x!r}")
-        value = initial_state[x]
-        if value not in allowed:
-            raise ValueError(f"initial_state[{x!r}] = {value!r}; a {vartype.name} model takes {allowed}")
-        out[k] = 2 * int(value) - 1 if vartype is dimod.BINARY else int(value)
-    return out
-
-
-def _schedule_info(
-    anneal_schedule,
-    path: Path,
-    sweeps: Sweeps | None,
-    settings: EmulatorSettings,
-    reverse: bool,
-    reinitialize_state: bool,
-) -> dict:
-    """What ``info["emulator"]`` records of the anneal's path and of the sweeps it became."""
-    out = {
-        "dynamics": settings.dynamics,
-        "anneal_schedule": None if anneal_schedule is None else [[float(t), float(s)] for t, s in anneal_schedule],
-        "anneal_duration_us": path.duration,
-        "reverse_anneal": reverse,
-        "reinitialize_state": bool(reinitialize_state) if reverse else None,
-        "beta_schedule": "geometric" if sweeps is None else "annealing_functions",
-    }
-    if sweeps is not None:
-        out["annealing_functions"] = settings.annealing_functions
-        out["temperature_mk"] = settings.temperature_mk
-        out["last_sweep_s"] = float(sweeps.s[-1]) if len(sweeps) else None
-    return out
 
 
 @dataclass(frozen=True)
@@ -395,7 +316,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 j.size and (j.min() < s.j_range[0] or j.max() > s.j_range[1])
             ):
                 raise ValueError("coefficients outside h_range/j_range with auto_scale=False")
-        start = None if initial_state is None else _initial_spins(initial_state, variables, bqm.vartype)
+        start = None if initial_state is None else initial_spins(initial_state, variables, bqm.vartype)
         chained = start is not None and not reinitialize_state
 
         chains_idx = None
@@ -453,7 +374,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
             states, labels = np.zeros((num_reads, 0), np.int8), []
         occurrences = np.ones(num_reads, dtype=np.int64)
         if answer_mode == "histogram" and num_reads > 1:
-            first, occurrences = _histogram(states) if per_batch is None else _histogram_of_keys(per_batch.keys)
+            first, occurrences = histogram(states) if per_batch is None else histogram_of_keys(per_batch.keys)
             energies = bqm.energies((states[first], labels)) if per_batch is None else per_batch.energies[first]
             order = np.argsort(energies, kind="stable")
             states, occurrences, energies = states[first[order]], occurrences[order], energies[order]
@@ -487,7 +408,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 "auto_scale_factor": float(scale),
                 **programmed,
                 "num_sweeps": num_sweeps,
-                **_schedule_info(anneal_schedule, path, sweeps, s, start is not None, reinitialize_state),
+                **schedule_info(anneal_schedule, path, sweeps, s, start is not None, reinitialize_state),
                 "num_qubits": spin.num_variables,
                 "num_couplers": spin.num_interactions,
                 "num_clusters": num_clusters,

@@ -28,12 +28,14 @@ physical temperature k_B·T_phys (GHz):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import dimod
 import numpy as np
 
 from atmexp.schedules.functions import AnnealingFunctions
+from atmexp.solvers.emulator.settings import EmulatorSettings
 
 # Grid step in s for the integral Λ(t): the tables' own spacing is 0.001.
 _DS = 0.0005
@@ -165,3 +167,42 @@ def uniform_sweeps(
     """
     k = max(min_sweeps, int(round(sweeps_per_us * path.duration)))
     return _fields(path, functions, (np.arange(k) + 0.5) / k * path.duration, kt_ghz)
+
+
+def initial_spins(initial_state: Mapping, variables: list, vartype) -> np.ndarray:
+    """``initial_state`` (variable → ±1, or 0/1 for a BINARY model) as ±1 int8 in ``variables``'
+    order; ``ValueError`` for a missing variable or a value of the wrong vartype."""
+    allowed = (0, 1) if vartype is dimod.BINARY else (-1, 1)
+    out = np.empty(len(variables), np.int8)
+    for k, x in enumerate(variables):
+        if x not in initial_state:
+            raise ValueError(f"initial_state has no value for variable {x!r}")
+        value = initial_state[x]
+        if value not in allowed:
+            raise ValueError(f"initial_state[{x!r}] = {value!r}; a {vartype.name} model takes {allowed}")
+        out[k] = 2 * int(value) - 1 if vartype is dimod.BINARY else int(value)
+    return out
+
+
+def schedule_info(
+    anneal_schedule,
+    path: Path,
+    sweeps: Sweeps | None,
+    settings: EmulatorSettings,
+    reverse: bool,
+    reinitialize_state: bool,
+) -> dict:
+    """What ``info["emulator"]`` records of the anneal's path and of the sweeps it became."""
+    out = {
+        "dynamics": settings.dynamics,
+        "anneal_schedule": None if anneal_schedule is None else [[float(t), float(s)] for t, s in anneal_schedule],
+        "anneal_duration_us": path.duration,
+        "reverse_anneal": reverse,
+        "reinitialize_state": bool(reinitialize_state) if reverse else None,
+        "beta_schedule": "geometric" if sweeps is None else "annealing_functions",
+    }
+    if sweeps is not None:
+        out["annealing_functions"] = settings.annealing_functions
+        out["temperature_mk"] = settings.temperature_mk
+        out["last_sweep_s"] = float(sweeps.s[-1]) if len(sweeps) else None
+    return out
