@@ -16,7 +16,8 @@ embedded (best of ``--tries`` minorminer tries, default 1) on the first ``--targ
    - the emulator at its defaults (compiled kernel on every usable core; single-spin + cluster
      moves, δh per read and δJ per programming of 100 reads; one sweep is (qubits + clusters)
      updates), on one thread, with ``noise_refresh="read"``, with ``cluster_moves=False`` (qubits
-     per sweep), and the numpy reference kernel (``kernel="numpy"``);
+     per sweep), the numpy reference kernel (``kernel="numpy"``) and the rotor dynamics
+     (``dynamics="rotor"``, with its own sweeps: evenly in time, 400 at 20 µs);
    - dwave-samplers ``SimulatedAnnealingSampler`` (the named baseline: single-spin Metropolis in
      C++, one thread) with the same number of sweeps, qubits per sweep.
 
@@ -181,6 +182,7 @@ def main() -> int:
         "emulator, noise_refresh=read": {"noise_refresh": "read"},
         "emulator, single-spin moves only": {"cluster_moves": False},
         "emulator, numpy reference kernel": {"kernel": "numpy"},
+        "emulator, dynamics=rotor (its own sweeps)": {"dynamics": "rotor"},
     }
     samplers = {label: QpuEmulatorSampler.for_target(name, seed=1, **kw) for label, kw in variants.items()}
     default = next(iter(variants))
@@ -206,7 +208,7 @@ def main() -> int:
     rate = {k: R * per_read[k] / best[k] for k in best}
     first = info[default]
     say(
-        f"\n1. spin updates per second ({R} reads, {sweeps} sweeps = 20 µs at "
+        f"\n1. spin updates per second ({R} reads, {sweeps} sweeps: the 20 µs anneal at "
         f"{emulator.settings.sweeps_per_us}/µs, best of {args.repeat}; {first['num_clusters']} clusters "
         f"holding {first['clustered_qubits']} qubits, {first['sweep_order']} sweeps, {first['threads']} threads). "
         f"An update is one "

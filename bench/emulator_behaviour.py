@@ -94,7 +94,7 @@ from atmexp.schedules.functions import annealing_functions  # noqa: E402
 from atmexp.schedules.pause import PauseConfig  # noqa: E402
 from atmexp.schedules.reverse import ReverseConfig  # noqa: E402
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler  # noqa: E402
-from atmexp.solvers.emulator.schedule import path_of, thermal_sweeps  # noqa: E402
+from atmexp.solvers.emulator.schedule import path_of, thermal_sweeps, uniform_sweeps  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 ALL_PARTS = "abcdefghno"
@@ -279,9 +279,10 @@ def reverse_schedule(
 
 
 def num_sweeps(schedule, settings: dict) -> int:
-    """The thermal sweeps per read the emulator runs for ``schedule`` (its A(s), B(s) path)."""
+    """The sweeps per read the emulator runs for ``schedule`` (its A(s), B(s) path): the thermal
+    dynamics' or, for the others, evenly in time."""
     s = EmulatorSettings(**settings)
-    sweeps = thermal_sweeps(
+    sweeps = (thermal_sweeps if s.dynamics == "thermal" else uniform_sweeps)(
         path_of(schedule),
         annealing_functions(s.annealing_functions),
         sweeps_per_us=s.sweeps_per_us,
@@ -491,11 +492,29 @@ def signature(reads: int, seed: int, settings: dict) -> dict:
         qpu = QpuEmulatorSampler(graph, seed=seed, **{**settings, "dynamics": dynamics})
         ss = qpu.sample(bqm, num_reads=reads, anneal_schedule=[[0.0, 0.0], [20.0, 1.0]])
         out[dynamics] = signature_ratio(ss)
-    qpu = QpuEmulatorSampler(graph, seed=seed, **settings)
+    qpu = QpuEmulatorSampler(graph, seed=seed, **{**settings, "beta_schedule": "geometric"})
     out["thermal, geometric ramp"] = signature_ratio(qpu.sample(bqm, num_reads=reads))
     sa = SimulatedAnnealingSampler().sample(bqm, num_reads=reads, seed=seed)
     out["dwave-samplers SA"] = signature_ratio(sa)
     return out
+
+
+#: (h): a ratio below this is the isolated state suppressed (hardware's is well below 1)
+SUPPRESSED = 0.5
+
+
+def signature_verdict(ratios: dict) -> str:
+    """(h)'s verdict: which of the emulator's dynamics suppress the isolated state, beside SA."""
+    from atmexp.solvers.emulator.settings import DYNAMICS
+
+    yes = [d for d in DYNAMICS if ratios[d]["ratio"] < SUPPRESSED]
+    no = [d for d in ratios if d not in yes and d != "dwave-samplers SA"]
+    holds = "rotor" in yes
+    return (
+        f"(h) {'holds' if holds else 'does not hold'} under dynamics=rotor (the emulator's transverse-field "
+        f"dynamics): ratio < {SUPPRESSED} under {', '.join(yes) or 'none'}; not under {', '.join(no) or 'none'}; "
+        f"dwave-samplers SA {ratios['dwave-samplers SA']['ratio']:.2f}"
+    )
 
 
 def main() -> int:
@@ -536,6 +555,8 @@ def main() -> int:
                 f"    {name:>24}: P(isolated) {r['p_isolated']:.4f}  mean P(clustered) "
                 f"{r['p_clustered_mean']:.4f}  ratio {r['ratio']:.2f}"
             )
+        report["signature_verdict"] = signature_verdict(report["signature"])
+        print(f"    {report['signature_verdict']}")
         if not parts - {"h"}:
             print(f"\n# total {time.perf_counter() - t_all:.0f} s")
             if args.json:

@@ -170,7 +170,8 @@ def test_timing_model():
     info = ss.info["emulator"]
     assert info["device_kind"] == "simulated"
     assert info["noise_realisations_h"] == 25 and info["noise_realisations_j"] == 1  # 100 reads per programming
-    assert info["num_sweeps"] == qpu.num_sweeps(50.0) == round(qpu.settings.sweeps_per_us * 50)
+    # the 50 µs linear anneal through the 2000Q's A(s), B(s): 20 sweeps/µs times ∫ A/(A + B) dt
+    assert info["num_sweeps"] == 388 and info["beta_schedule"] == "annealing_functions"
     assert info["settings"]["noise_h_sigma"] == pytest.approx(1 / 30)
 
 
@@ -196,7 +197,9 @@ def test_fixed_temperature_samples_boltzmann(graph, settings):
     # Edge (0, 1) is the strongest ferromagnet: a two-qubit cluster, as a chain would be.
     quad = {e: (-1.0 if e == (0, 1) else 0.4) for e in graph.edges}
     bqm = dimod.BinaryQuadraticModel({0: 0.3, 1: -0.2, 2: 0.5}, quad, 0.0, "SPIN")
-    qpu = QpuEmulatorSampler(graph, beta_range=(beta, beta), min_sweeps=30, sweeps_per_us=0.01, seed=0, **settings)
+    qpu = QpuEmulatorSampler(
+        graph, beta_schedule="geometric", beta_range=(beta, beta), min_sweeps=30, sweeps_per_us=0.01, seed=0, **settings
+    )
     ss = qpu.sample(bqm, num_reads=6000, seed=1)
     assert ss.info["emulator"]["num_clusters"] == 1
     want = boltzmann(bqm, beta)  # exact coefficients are within hardware range: scale 1

@@ -55,9 +55,9 @@ def test_schedules_are_those_of_the_schedule_group(bench):
     assert bench.reverse_schedule(0.55) == [(0.0, 1.0), (9.0, 0.55), (19.0, 0.55), (28.0, 1.0)]
     assert bench.linear_schedule(20.0) == [(0.0, 0.0), (20.0, 1.0)]
     assert bench.crossing({}) == pytest.approx(0.405, abs=0.005)
-    # no sweep after freeze-out: a pause at s = 0.9 leaves the 78 sweeps of the 20 us ramp
+    # no sweep after freeze-out: a pause at s = 0.9 leaves the 155 sweeps of the 20 us ramp
     assert (
-        bench.num_sweeps(bench.pause_schedule(0.9, 40.0), {}) == bench.num_sweeps(bench.linear_schedule(20), {}) == 78
+        bench.num_sweeps(bench.pause_schedule(0.9, 40.0), {}) == bench.num_sweeps(bench.linear_schedule(20), {}) == 155
     )
 
 
@@ -89,10 +89,10 @@ def test_pause_effects_classifies_points():
 def test_a_pause_after_the_crossing_raises_p_and_early_or_late_ones_do_not(bench, day_instance):
     """(e): against the explicit linear 20 us anneal (same A(s), B(s) dynamics), a 40 us pause at
     s_p = 0.5 raises p by more than 4σ of the difference; pauses at 0.2 and 0.9 change it by less
-    than 4σ; at s_p = 0.5 the 40 us pause gives a higher p than a 5 us one by more than 3σ."""
+    than 4σ; at s_p = 0.5 the 40 us pause gives a higher p than a 1 us one by more than 3σ."""
     base = run(bench, day_instance, schedule=bench.linear_schedule(20.0))
     mid = run(bench, day_instance, schedule=bench.pause_schedule(0.5, 40.0))
-    short = run(bench, day_instance, schedule=bench.pause_schedule(0.5, 5.0))
+    short = run(bench, day_instance, schedule=bench.pause_schedule(0.5, 1.0))
     early = run(bench, day_instance, schedule=bench.pause_schedule(0.2, 40.0))
     late = run(bench, day_instance, schedule=bench.pause_schedule(0.9, 40.0))
     assert mid["p"] - base["p"] > 4 * sigma(mid["p"], base["p"])

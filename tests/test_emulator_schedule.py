@@ -137,19 +137,17 @@ def test_schedules_are_checked_as_on_a_qpu():
         qpu.sample(bqm, anneal_schedule=reverse(0.5, 1.0), initial_state=dict.fromkeys(RING, 0))
 
 
-def test_no_schedule_keeps_the_geometric_ramp():
+def test_annealing_time_alone_is_the_linear_schedule_and_geometric_is_kept_on_request():
     qpu, bqm = QpuEmulatorSampler(RING, seed=0), frustrated_ring()
     a = qpu.sample(bqm, num_reads=50, seed=4, answer_mode="raw")
-    b = qpu.sample(bqm, num_reads=50, seed=4, answer_mode="raw", annealing_time=20.0)
-    assert np.array_equal(a.record.sample, b.record.sample)
-    assert a.info["emulator"]["beta_schedule"] == "geometric" and a.info["emulator"]["num_sweeps"] == 200
-    c = qpu.sample(bqm, num_reads=50, seed=4, answer_mode="raw", anneal_schedule=[[0, 0], [20, 1]])
-    assert c.info["emulator"]["beta_schedule"] == "annealing_functions"
-    assert c.info["emulator"]["num_sweeps"] == len(
-        thermal_sweeps(linear_path(20), annealing_functions("DW_2000Q_6"), **OPTIONS)
+    b = qpu.sample(bqm, num_reads=50, seed=4, answer_mode="raw", anneal_schedule=[[0, 0], [20, 1]])
+    assert np.array_equal(a.record.sample, b.record.sample)  # bit for bit, the same A(s), B(s) sweeps
+    assert a.info["emulator"]["beta_schedule"] == b.info["emulator"]["beta_schedule"] == "annealing_functions"
+    assert a.info["emulator"]["num_sweeps"] == len(
+        thermal_sweeps(linear_path(20), annealing_functions("DW_2000Q_6"), **{**OPTIONS, "sweeps_per_us": 20.0})
     )
-    d = QpuEmulatorSampler(RING, seed=0, beta_schedule="device").sample(bqm, num_reads=50, seed=4, answer_mode="raw")
-    assert np.array_equal(c.record.sample, d.record.sample)  # "device": the linear anneal as a schedule
+    geo = QpuEmulatorSampler(RING, seed=0, beta_schedule="geometric").sample(bqm, num_reads=50, seed=4)
+    assert geo.info["emulator"]["beta_schedule"] == "geometric" and geo.info["emulator"]["num_sweeps"] == 400
 
 
 def test_timing_charges_the_whole_schedule_and_the_reinitialisation():
@@ -237,7 +235,7 @@ def test_backends_find_the_ground_state(dynamics):
     ground = dimod.ExactSolver().sample(bqm).first.energy
     ss = QpuEmulatorSampler(RING, seed=5, dynamics=dynamics).sample(bqm, num_reads=300)
     assert ss.first.energy == pytest.approx(ground)
-    assert ss.info["emulator"]["dynamics"] == dynamics and ss.info["emulator"]["num_sweeps"] == 200
+    assert ss.info["emulator"]["dynamics"] == dynamics and ss.info["emulator"]["num_sweeps"] == 400  # 20/µs
     assert ss.info["timing"]["qpu_anneal_time_per_sample"] == 20.0
 
 

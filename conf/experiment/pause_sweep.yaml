@@ -5,9 +5,8 @@
 # Fig. 14's instance (component 28: N_f = 5, N_c = 5) and three larger I_18 components (31, 36,
 # 39: 7, 9 and 12 flights) at Δ_d = 6 with certified penalty weights, 10^4 reads each, on the
 # emulated 2000Q (DW_2000Q_6's A(s), B(s) on Chimera C16) and Advantage (Advantage_system4.1's on
-# Pegasus P16). t_p = 0 is the unpaused baseline: the linear anneal (0, 0) → (T, 1) sent as an
-# explicit anneal_schedule, so that it runs through the same A(s), B(s) dynamics as the pauses
-# (schedule=linear would run the emulator's geometric β ramp; docs/results/schedules.md).
+# Pegasus P16). t_p = 0 is the unpaused baseline: the linear anneal (0, 0) → (T, 1), the same
+# run as schedule=linear (docs/results/schedules.md).
 #   atmexp -m experiment=pause_sweep
 defaults:
   - override /solver: qpu_emulator

@@ -52,11 +52,12 @@ When they are drawn (``noise_refresh``):
 Dynamics
 --------
 Each read is an independent classical anneal of H̃ (the noisy, scaled problem) in hardware units:
-Metropolis at inverse temperature β_k, geometric from ``beta_range[0]`` to ``beta_range[1]`` over
-K = max(``min_sweeps``, round(``sweeps_per_us`` · annealing_time)) sweeps. The geometric ramp
-stands for the growth of the problem energy scale B(s)/2 against a fixed k_B·T during a QPU
-anneal; the final β is β_eff = B(s*)/(2 k_B T) at freeze-out, a few units for a 2000Q at ~13 mK
-(the default is 8: *Defaults and why* in :mod:`.settings`). A read starts from uniformly random spins (the transverse-field ground
+Metropolis at inverse temperature β_k over K sweeps, as *Schedules* below derives them from the
+device's A(s), B(s): β_k = B(s_k)/(2 k_B T), the problem energy scale against a fixed k_B·T, and
+the sweeps spread in time as the driver allows (155 on the study's 20 µs linear anneal on the
+2000Q, β from 0.13 to 10.6, the last at s = 0.64). With ``beta_schedule="geometric"`` β instead runs geometrically from
+``beta_range[0]`` to ``beta_range[1]`` over K = max(``min_sweeps``, round(``sweeps_per_us`` ·
+annealing_time)) sweeps (the emulator's model before schedules). A read starts from uniformly random spins (the transverse-field ground
 state measured in the computational basis). One sweep proposes (in the order given under
 *Implementation*)
 
@@ -92,17 +93,23 @@ the published annealing functions A(s), B(s) of ``annealing_functions`` (default
 :mod:`.schedule` derives: sweep k at β_k = B(s_k)/(2 k_B T), and the sweeps spread in time with
 density ``sweeps_per_us`` · A/(A + B), so that spins and chains stop moving where the device's A/B
 falls to 0; a pause thermalises at fixed β before freeze-out and does nothing after it. The cluster
-moves, the control errors, auto-scaling and the timing model are unchanged. Without a schedule
-the geometric ramp above stays the default (``beta_schedule="geometric"``): the A/B-following
-dynamics, run on the default linear anneal (``beta_schedule="device"``), keep the behaviours the
-study's figures need but move the default run's p out of its bootstrap interval (measured in
-docs/emulator.md).
+moves, the control errors, auto-scaling and the timing model are unchanged. A call with
+``annealing_time`` T alone (the ``linear`` schedule) is the schedule [[0, 0], [T, 1]], the same
+samples bit for bit (``beta_schedule="device"``, the default; ``sweeps_per_us`` = 20 keeps the
+default run's p inside the interval it had under the earlier geometric ramp: docs/emulator.md).
 
 A reverse schedule (from s = 1) needs ``initial_state``: each read starts from it
 (``reinitialize_state=True``) or from the previous read's final state (``False``; the reads then
 run one after another). The timing model charges the schedule's whole duration (its last t).
 
-``dynamics`` selects cross-check backends from dwave-samplers (:mod:`.backends`): spin-vector Monte
+``dynamics="rotor"`` (:mod:`.kernel_rotor`) replaces the Ising spins by classical rotors under the
+device's full Hamiltonian, driver included: spin-vector Monte Carlo whose angle moves shrink with
+A/B (SVMC-TF) plus chain moves at the rate A/B, compiled like the thermal kernel, with the same
+control errors, auto-scaling and timing. It shows what the thermal sampler cannot (the
+suppression of Boixo et al.'s isolated ground state), at some 1.8 times the cost per sweep and a
+lower p per sweep on embedded problems (docs/emulator.md).
+
+Other ``dynamics`` select cross-check backends from dwave-samplers (:mod:`.backends`): spin-vector Monte
 Carlo (``svmc``; Shin, Smith, Smolin and Vazirani), SVMC with transverse-field-dependent angle
 moves (``svmc_tf``) and path-integral SQA (``sqa``), all fed H_p = B/(2 k_B T), H_d = A/(2 k_B T)
 on the same schedule, with the same auto-scaling, control errors (one draw per programming) and
@@ -129,7 +136,7 @@ Modules
   defaults are what they are;
 - :mod:`.model`: auto-scaling, the programmed precision, the clusters and the update order;
 - :mod:`.compiled`, :mod:`.kernel_numba` (and :mod:`.gaussian`, its field errors): the compiled
-  anneal; :mod:`.kernel_numpy`: the numpy reference;
+  anneal; :mod:`.kernel_rotor`: the rotor dynamics; :mod:`.kernel_numpy`: the numpy reference;
 - :mod:`.schedule`: a schedule s(t) into sweeps through A(s), B(s); :mod:`.backends`: the
   dwave-samplers dynamics;
 - :mod:`.timing`: the timing model, ``info["timing"]``;

@@ -76,6 +76,7 @@ def anneal_compiled(
     finish: Callable[[int, np.ndarray], None] | None = None,
     initial: np.ndarray | None = None,
     chained: bool = False,
+    driver: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """Final states (num_reads × n, int8, internal order) from the compiled kernel, and the threads
     used. Batches of at most ``batch_size`` reads of one programming run on a thread pool; every
@@ -88,10 +89,15 @@ def anneal_compiled(
     ``initial`` (n ±1 spins, internal order), if given, is every read's starting state instead of
     random spins (their random streams are drawn as without it). With ``chained`` each read
     instead starts from the previous read's final state (the first from ``initial``): the reads
-    then run one after another, one per kernel call, on one thread."""
+    then run one after another, one per kernel call, on one thread.
+
+    With ``driver`` (H_d per sweep; ``betas`` are then H_p) the rotor dynamics of
+    :mod:`atmexp.solvers.emulator.kernel_rotor` runs instead of the thermal one; it needs couplings
+    shared per programming (not ``noise_refresh="read"``)."""
     # imported here: numba's import (and its CPU target set by atmexp._numba) only where it runs
     from atmexp._numba import SIMD_LANES
     from atmexp.solvers.emulator import kernel_numba as kern
+    from atmexp.solvers.emulator import kernel_rotor as rotor
 
     s = settings
     n, E = len(model.h), len(model.j)
@@ -108,6 +114,8 @@ def anneal_compiled(
         return np.append(j, np.float32(0.0)).astype(np.float32)
 
     betas = np.ascontiguousarray(betas, dtype=np.float64)
+    if driver is not None:
+        driver = np.ascontiguousarray(driver, dtype=np.float64)
     out = np.empty((num_reads, n), dtype=np.int8)
     # the state the next read starts from when chained (``finish`` may change ``out`` in place)
     start = None if initial is None else np.asarray(initial, np.float32).copy()
@@ -129,18 +137,29 @@ def anneal_compiled(
                     kern.start_batch(key_reads, read0, S, H, lo, hi, model.h, sigma_h, h_call is not None, *gens)
                     if start is not None:
                         S[:n, lo:hi] = start[:, None]
-        scratch = _aligned((3, R))
-        if group[0][2] >= 0:
+        if driver is not None:
+            K = np.empty((n, R), np.int32)
+            rotor.start_angles(K, S, 0, R, start is None, *gens)
+            J = np.stack([couplings(programming) for _, _, programming in group])
+            scratch = _aligned((3, R))
+            rotor.anneal_rotor(S, K, H, J, seg, *index, betas, driver, *gens, scratch)
+            for (first, reads, _), a in zip(group, seg[:-1]):
+                rotor.spins_of(K, rotor.SPIN, out, first, a, reads)
+            S[:n] = rotor.SPIN[K]  # the measured spins, where a chained read starts
+        elif group[0][2] >= 0:
+            scratch = _aligned((3, R))
             J = np.stack([couplings(programming) for _, _, programming in group])
             kern.anneal_shared(S, H, J, seg, *index, betas, *gens, scratch)
         else:
+            scratch = _aligned((3, R))
             JR = np.zeros((E + 1, R), np.float32)
             ((first, reads, _),) = group
             for lane in range(R):
                 JR[:, lane] = couplings(first + lane if lane < reads else _PAD_READ + first + lane)
             kern.anneal_per_read(S, H, JR, *index, betas, *gens, scratch)
-        for (first, reads, _), a in zip(group, seg[:-1]):
-            out[first : first + reads] = S[:n, a : a + reads].T
+        if driver is None:
+            for (first, reads, _), a in zip(group, seg[:-1]):
+                out[first : first + reads] = S[:n, a : a + reads].T
         if chained:
             start[:] = S[:n, seg[-2] + group[-1][1] - 1]
         if finish is not None:  # a group's batches are consecutive reads

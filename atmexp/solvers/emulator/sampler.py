@@ -28,7 +28,7 @@ from atmexp.solvers.emulator.schedule import (
     thermal_sweeps,
     uniform_sweeps,
 )
-from atmexp.solvers.emulator.settings import EmulatorSettings
+from atmexp.solvers.emulator.settings import BACKENDS, EmulatorSettings
 from atmexp.solvers.emulator.timing import (
     ANNEALING_TIME_RANGE_US,
     DEFAULT_ANNEALING_TIME_US,
@@ -70,6 +70,7 @@ def _anneal_numba(
     histogram: bool,
     initial: np.ndarray | None,
     chained: bool,
+    driver: np.ndarray | None = None,
 ) -> Annealed:
     """The compiled anneal (:mod:`atmexp.solvers.emulator.compiled`), each kernel call's rows
     finished (vartype, energies, histogram keys) in its worker thread."""
@@ -84,6 +85,7 @@ def _anneal_numba(
         finish=per_batch,
         initial=initial,
         chained=chained,
+        driver=driver,
     )
     return states, threads, per_batch
 
@@ -100,6 +102,7 @@ def _anneal_numpy(
     histogram: bool,
     initial: np.ndarray | None,
     chained: bool,
+    driver: np.ndarray | None = None,
 ) -> Annealed:
     """The numpy reference anneal (:mod:`atmexp.solvers.emulator.kernel_numpy`), on one thread."""
     s = settings
@@ -250,7 +253,11 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         return self._parameters
 
     def num_sweeps(self, annealing_time: float) -> int:
-        """Sweeps per read for an anneal of ``annealing_time`` µs."""
+        """Sweeps per read of the linear anneal of ``annealing_time`` µs under these settings."""
+        sweeps = self._sweeps(linear_path(float(annealing_time)), given=False)
+        return self._geometric_sweeps(annealing_time) if sweeps is None else len(sweeps)
+
+    def _geometric_sweeps(self, annealing_time: float) -> int:
         s = self.settings
         return max(s.min_sweeps, int(round(s.sweeps_per_us * annealing_time)))
 
@@ -326,7 +333,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         seq = np.random.SeedSequence(seed) if seed is not None else self._seed_seq.spawn(1)[0]
         sweeps = self._sweeps(path, given=anneal_schedule is not None)
         if sweeps is None:  # the standard anneal's geometric ramp (*Dynamics*)
-            num_sweeps = self.num_sweeps(path.duration)
+            num_sweeps = self._geometric_sweeps(path.duration)
             b0, b1 = s.beta_range
             betas = np.geomspace(b0, b1, num_sweeps) if num_sweeps > 1 else np.array([b1])
         else:
@@ -334,7 +341,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
 
         kernel = _KERNELS[s.kernel]
         model, threads, per_batch = None, 0, None
-        if spin.num_variables and s.dynamics != "thermal":
+        if spin.num_variables and s.dynamics in BACKENDS:
             states = anneal_backend(
                 (h * scale).astype(np.float64),
                 u0.astype(np.int64),
@@ -369,6 +376,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 histogram=answer_mode == "histogram",
                 initial=start,
                 chained=chained,
+                **({"driver": sweeps.hd} if s.dynamics == "rotor" else {}),
             )
         else:
             states, labels = np.zeros((num_reads, 0), np.int8), []
@@ -415,7 +423,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 "max_cluster_size": model.max_cluster_size if model else 0,
                 "clustered_qubits": model.clustered_qubits if model else 0,
                 "clusters_from": "chains" if chains is not None else "couplings",
-                "sweep_order": kernel.sweep_order if s.dynamics == "thermal" else f"dwave-samplers {s.dynamics}",
+                "sweep_order": f"dwave-samplers {s.dynamics}" if s.dynamics in BACKENDS else kernel.sweep_order,
                 "num_spin_colours": len(model.class_bounds) - 1 if model else 0,
                 "num_cluster_colours": len(model.cluster_class_sizes) if model else 0,
                 "kernel": s.kernel,
@@ -464,7 +472,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
         s = self.settings
         functions = annealing_functions(s.annealing_functions)
         options = dict(sweeps_per_us=s.sweeps_per_us, kt_ghz=s.kt_ghz, min_sweeps=s.min_sweeps)
-        if s.dynamics != "thermal":
+        if s.dynamics != "thermal":  # the rotor and the backends' dynamics slow down by themselves
             return uniform_sweeps(path, functions, **options)
         if given or s.beta_schedule == "device":
             return thermal_sweeps(path, functions, **options)

@@ -8,15 +8,18 @@ Defaults and why
 - ``noise_h_sigma = noise_j_sigma = 1/30``: the study's stated 2000Q precision (docs/model.md §5).
 - ``noise_refresh = "programming"``, ``reads_per_programming = 100``: see *Control errors* in
   :mod:`atmexp.solvers.emulator`.
-- ``beta_range = (0.1, 8)``: from effectively random (β·max|J| ≪ 1) to β_eff = 8, inside the
+- ``beta_range = (0.1, 8)`` (the geometric ramp only): from effectively random (β·max|J| ≪ 1) to β_eff = 8, inside the
   range of effective inverse temperatures of a few to ~10 (hardware units) reported for D-Wave
   processors at freeze-out; lower β_eff thermally excites the smallest logical gaps (Δd/d_max = 1/3
   in QUBO units here) and loses ground states of even small instances, higher β_eff changes
   little.
-- ``sweeps_per_us = 10`` (200 sweeps at the study's 20 µs): not a physical constant. Enough for
-  p of a few tenths on the smallest I_18 instances and for p to fall smoothly with size; ten times
-  more sweeps raises p on mid-size instances severalfold, so p is a property of this dynamics, not
-  a prediction of the hardware's absolute success rate.
+- ``sweeps_per_us = 20``: the density of sweeps while the driver dominates (A ≫ B); the thermal
+  dynamics spreads them with density ``sweeps_per_us`` · A/(A + B), which gives 155 sweeps on the
+  study's 20 µs linear anneal on the 2000Q (the rotor dynamics and the backends: 400, evenly in
+  time). Not a physical constant: it was set so that the default run's p stayed inside the
+  bootstrap interval it had under the geometric ramp of 200 sweeps that was the default before
+  (docs/emulator.md); ten times more sweeps raises p on mid-size instances severalfold, so p is a
+  property of this dynamics, not a prediction of the hardware's absolute success rate.
 - ``cluster_bond_fraction = 0.5``: couplers at least half as ferromagnetic as the strongest are
   chain couplings (every chain coupling of a uniform chain strength; all couplings of the one-hot
   QUBO are antiferromagnetic). With spin-reversal gauges, chain couplings change sign: pass
@@ -28,15 +31,19 @@ Defaults and why
   it only sets speed and memory (about 8·qubits·batch_size bytes per batch). The numpy kernel's
   samples depend on it.
 - ``kernel = "numba"``: see *Implementation* in :mod:`atmexp.solvers.emulator`.
-- ``dynamics = "thermal"``: the emulator's own Metropolis sampler with cluster moves; ``svmc``,
-  ``svmc_tf`` and ``sqa`` run dwave-samplers' spin-vector Monte Carlo (plain and with
-  transverse-field-dependent moves) and path-integral SQA as cross-check backends, with the same
-  auto-scaling, control errors and timing but no cluster moves (*Schedules* in
-  :mod:`atmexp.solvers.emulator`, docs/emulator.md).
-- ``beta_schedule = "geometric"``: the thermal dynamics of a call with no ``anneal_schedule``
-  keeps the geometric β ramp over ``beta_range``; ``"device"`` runs it as the schedule
+- ``dynamics = "thermal"``: the emulator's own Metropolis sampler with cluster moves; ``rotor``
+  its spin-vector Monte Carlo with transverse-field-limited moves and chain moves
+  (:mod:`atmexp.solvers.emulator.kernel_rotor`: it shows the transverse field's signature that
+  the thermal sampler cannot, at about 1.8 times the cost per sweep and with a lower p per sweep
+  on embedded problems); ``svmc``, ``svmc_tf`` and ``sqa`` run dwave-samplers' spin-vector Monte
+  Carlo (plain and with transverse-field-dependent moves) and path-integral SQA as cross-check
+  backends, with the same auto-scaling, control errors and timing but no cluster moves
+  (*Schedules* in :mod:`atmexp.solvers.emulator`, docs/emulator.md).
+- ``beta_schedule = "device"``: a call with no ``anneal_schedule`` runs as the schedule
   [[0, 0], [annealing_time, 1]] through the device's A(s), B(s), as every ``anneal_schedule`` is
-  run. The default is measured in docs/emulator.md.
+  run, so ``annealing_time=T`` and that schedule give the same samples; ``"geometric"`` keeps
+  the thermal dynamics' earlier geometric β ramp over ``beta_range`` (measured in
+  docs/emulator.md).
 - ``annealing_functions = "DW_2000Q_6"``: the device whose published A(s), B(s)
   (:mod:`atmexp.schedules.functions`) turn a schedule into dynamics; ``temperature_mk = 12``,
   k_B·T ≈ 0.25 GHz·h, a common choice for these devices.
@@ -73,8 +80,10 @@ COUPLER_DRAW_READS: dict[str, Callable[[int, int], int | None]] = {
 NOISE_REFRESH: tuple[str, ...] = tuple(COUPLER_DRAW_READS)
 #: The anneal's implementation: compiled (the default) or the numpy reference (*Implementation*).
 KERNELS: tuple[str, ...] = ("numba", "numpy")
-#: The anneal's dynamics: the emulator's thermal sampler, or a dwave-samplers cross-check backend.
-DYNAMICS: tuple[str, ...] = ("thermal", "svmc", "svmc_tf", "sqa")
+#: The dwave-samplers cross-check backends (:mod:`atmexp.solvers.emulator.backends`).
+BACKENDS: tuple[str, ...] = ("svmc", "svmc_tf", "sqa")
+#: The anneal's dynamics: the emulator's thermal or rotor sampler, or a cross-check backend.
+DYNAMICS: tuple[str, ...] = ("thermal", "rotor", *BACKENDS)
 #: How the thermal dynamics runs a call with no ``anneal_schedule`` (*Defaults and why*).
 BETA_SCHEDULES: tuple[str, ...] = ("geometric", "device")
 
@@ -98,7 +107,7 @@ class EmulatorSettings:
     readout_time_us: float = READOUT_TIME_US
     delay_between_reads_us: float = DELAY_TIME_US
     readout_thermalization_us: float = 0.0
-    sweeps_per_us: float = 10.0
+    sweeps_per_us: float = 20.0
     min_sweeps: int = 10
     beta_range: tuple[float, float] = (0.1, 8.0)
     cluster_moves: bool = True
@@ -106,7 +115,7 @@ class EmulatorSettings:
     batch_size: int = 128
     kernel: str = "numba"
     dynamics: str = "thermal"
-    beta_schedule: str = "geometric"
+    beta_schedule: str = "device"
     annealing_functions: str = "DW_2000Q_6"
     temperature_mk: float = 12.0
     reinitialize_time_us: float = 0.0
@@ -134,6 +143,10 @@ class EmulatorSettings:
         check_choice("noise_refresh", self.noise_refresh, NOISE_REFRESH, error=ValueError)
         check_choice("dynamics", self.dynamics, DYNAMICS, error=ValueError)
         check_choice("beta_schedule", self.beta_schedule, BETA_SCHEDULES, error=ValueError)
+        if self.dynamics == "rotor" and self.kernel != "numba":
+            raise ValueError(f"dynamics=rotor runs on kernel=numba only, not kernel={self.kernel}")
+        if self.dynamics == "rotor" and self.noise_refresh == "read":
+            raise ValueError("dynamics=rotor needs couplings shared per programming: noise_refresh=programming or call")
         check_choice("annealing_functions", self.annealing_functions, tuple(DEVICES), error=ValueError)
         if self.temperature_mk <= 0:
             raise ValueError(f"temperature_mk={self.temperature_mk} must be > 0")
