@@ -227,6 +227,26 @@ def test_exact_equals_brute_force(kind):
     assert solved >= 30
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_cpsat_exact_equals_brute_force(kind):
+    """CP-SAT's model of the same problem (atmexp/models/cpsat.py: the accumulated delays as linear
+    rows, not RC2's ladders) finds the brute-force optimum, or infeasibility, on the same instances."""
+    solved = 0
+    for seed in range(40):
+        inst = instance(seed)
+        dl = random_delays(inst, seed)
+        problem = build(kind, inst, dl)
+        sol = problem.solve_exact(solver="cpsat", seed=seed)
+        want = brute(kind, inst, dl)
+        if want is None:
+            assert sol.status == "infeasible", (seed, sol)
+            continue
+        solved += 1
+        assert sol.status == "optimal" and sol.total_delay == pytest.approx(want[0]), (seed, sol.total_delay, want)
+        assert sol.solver == "ortools-cpsat" and problem.is_feasible(sol.delays)
+    assert solved >= 30
+
+
 def test_relations_between_models():
     strict = {"flexible<departure": 0, "exclusive<departure": 0, "flexible<exclusive": 0}
     for seed in range(30):
@@ -340,6 +360,28 @@ def test_exact_qubo_minimum_decodes_to_the_optimum(kind, encoding):
             weights=PenaltyWeights(encoding=0.0, conflict=1.0, delay=0.0), encoding=ENCODINGS.get(encoding)()
         )
         assert qubo_minimum(bare.bqm).energy == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_cpsat_sampler_reads_are_the_brute_force_optimum(kind):
+    """``solver=cpsat``'s reads (atmexp/solvers/cpsat.py, the job-shop view) written as QUBO bits:
+    each decodes to a feasible resolution of the brute-force optimum's cost, at the QUBO energy of
+    that cost."""
+    from atmexp.solvers.cpsat import JobShopSampler
+
+    for seed in (3, 11, 17):
+        inst = instance(seed)
+        dl = random_delays(inst, seed)
+        want = brute(kind, inst, dl)
+        if want is None:
+            continue
+        problem = build(kind, inst, dl)
+        q = problem.build_qubo(weights=weights_above(want[0], GRID)[1], encoding=ENCODINGS.get("one_hot")())
+        out = JobShopSampler().sample_qubo(q, num_reads=2, seed=seed, time_limit_s=10.0)
+        cols = [b for bits in q.flight_bits for b in bits]
+        d = q.decode(np.array([[row[out.variables.index(b)] for b in cols] for row in out.record.sample]))
+        assert d.feasible.all() and np.allclose(d.total_delay, want[0]), (seed, d.total_delay, want[0])
+        assert np.allclose(out.record.energy, want[0] / GRID.max_delay)
 
 
 @pytest.mark.parametrize("kind", KINDS)

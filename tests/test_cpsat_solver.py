@@ -1,5 +1,6 @@
-"""``solver=cpsat``: each read's bits against the QUBO's brute-force minimum, and a run through the
-real CLI whose success probability and best delay are checked against the certified optimum."""
+"""``solver=cpsat`` (the job-shop view) and ``solver=cpsat_qubo`` (the QUBO's bits): each read
+against a brute-force optimum, and runs through the real CLI whose success probability and best
+delay are checked against the certified optimum."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 from atmexp.instances.generator import random_instance
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
 from atmexp.qubo.encodings import ENCODINGS
-from atmexp.solvers.cpsat import CPSATSampler
+from atmexp.solvers.cpsat import CPSATSampler, JobShopSampler
 
 
 def brute_minimum(bqm: dimod.BinaryQuadraticModel) -> float:
@@ -46,6 +47,29 @@ def test_reads_of_a_delay_qubo(encoding):
     assert np.allclose(out.record.energy, brute_minimum(qubo.bqm))
 
 
+def brute_delay_optimum(inst, grid) -> int:
+    """The least total delay over every grid assignment that clears every conflict's band."""
+    bands = inst.forbidden_differences()
+    best = None
+    for d in itertools.product(grid.values, repeat=inst.num_flights):
+        delay = dict(zip(inst.flights, d))
+        if all(not lo <= delay[i] - delay[j] <= hi for (lo, hi), (i, j) in zip(bands, inst.conflicts)):
+            best = sum(d) if best is None else min(best, sum(d))
+    return best
+
+
+@pytest.mark.parametrize("seed", [5, 23, 61])
+def test_job_shop_reads_are_the_brute_force_delay_optimum(seed):
+    inst = random_instance(num_flights=4, num_conflicts=5, time_window=8, max_spread=4, seed=seed)
+    grid = DelayGrid(delay_step=3, max_delay=9)
+    qubo = build_qubo(inst, grid=grid, weights=PenaltyWeights(), encoding=ENCODINGS.get("one_hot")())
+    out = JobShopSampler().sample_qubo(qubo, num_reads=3, seed=seed, time_limit_s=10.0)
+    cols = [b for bits in qubo.flight_bits for b in bits]
+    d = qubo.decode(np.array([[row[out.variables.index(b)] for b in cols] for row in out.record.sample]))
+    want = brute_delay_optimum(inst, grid)
+    assert d.feasible.all() and np.all(d.total_delay == want), (d.total_delay, want)
+
+
 def test_cli_cpsat_run_reaches_the_certified_optimum(cli):
     res = cli(
         "solver=cpsat",
@@ -68,3 +92,23 @@ def test_cli_cpsat_run_reaches_the_certified_optimum(cli):
     # the time per read is the measured wall time: a read is at least one CP-SAT search
     assert tags["t99_basis"] == "wall_time_per_read" and m["time_per_read_us"] > 0
     assert m["t99_us"] == pytest.approx(m["r99"] * m["time_per_read_us"])
+
+
+@pytest.mark.parametrize("solver", ["cpsat", "cpsat_qubo"])
+def test_cli_cpsat_on_a_manoeuvre_model(cli, solver):
+    """Both CP-SAT samplers on model=exclusive_avoidance, a component of the shipped day: every read
+    at the certified optimum (the exact stage's RC2 optimum), no embedding computed."""
+    res = cli(
+        f"solver={solver}",
+        "solver.num_reads=3",
+        "solver.time_limit_s=10",
+        "model=exclusive_avoidance",
+        "instance.index=21",
+        "penalty=certified",
+        "metrics.bootstrap_resamples=50",
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    (run,) = cli.runs()
+    m = run.data.metrics
+    assert run.data.params["solver.name"] == solver and run.data.params["model.name"] == "exclusive_avoidance"
+    assert m["success_probability"] == 1.0 and m["best_total_delay"] == m["optimal_total_delay"]

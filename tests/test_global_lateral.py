@@ -70,6 +70,9 @@ def test_exact_equals_brute_force_by_redetection(days):
             expected = brute_force(inst, traj, problem)
             got = sol.total_delay if sol.status == "optimal" else math.inf
             assert got == pytest.approx(expected, abs=1e-9), inst
+            by_cpsat = problem.solve_exact(solver="cpsat")  # atmexp/models/cpsat.py: its nogoods as clauses
+            assert by_cpsat.solver == "ortools-cpsat"
+            assert (by_cpsat.total_delay if by_cpsat.status == "optimal" else math.inf) == pytest.approx(expected), inst
             if sol.status == "optimal":
                 res = GlobalLateral().resolution(problem, sol.delays)
                 assert (

@@ -6,7 +6,8 @@ conflict k = (i, j) (B_k on the grid, clipped and merged per pair by
 :func:`~atmexp.exact.delay_parts.reduce_instance`). The inputs are the same :class:`DelayPart`\ s
 RC2 solves, so both serve every problem :func:`~atmexp.exact.delay_maxsat.solve_delays` reads
 (the study's instance and every model's :class:`~atmexp.models.problem.ModelInstance`, with their
-cost weights c_u); a :class:`~atmexp.exact.delay_maxsat.SolvesExactly` problem solves itself.
+cost weights c_u); a :class:`~atmexp.exact.delay_maxsat.SolvesExactly` problem (the manoeuvre and
+global models) builds its own CP-SAT model (:mod:`atmexp.models.cpsat`).
 
 **Model.** One integer variable a_u ∈ [0, N_d] per flight of a part, as the start time of a job on
 a machine in job-shop scheduling. The forbidden intervals [p_1, q_1], …, [p_m, q_m] of one pair
@@ -143,7 +144,7 @@ def solve_delays_cpsat(
     ('optimal', 9, [0, 3, 6])
     """
     if isinstance(instance, SolvesExactly):
-        return instance.solve_exact(timeout_s=timeout_s)
+        return instance.solve_exact(timeout_s=timeout_s, solver="cpsat", num_workers=num_workers, seed=seed)
     t0 = time.perf_counter()
     deadline = t0 + timeout_s if timeout_s else None
     parts, free = reduce_instance(instance, grid, delta_t)

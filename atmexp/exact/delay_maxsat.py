@@ -90,9 +90,12 @@ class DelaySolution:
 class SolvesExactly(Protocol):
     """A problem with its own exact optimum (a model's problem, :mod:`atmexp.models.general`):
     ``solve_exact`` returns a :class:`DelaySolution` of the problem's own variables, with a proven
-    lower bound when ``timeout_s`` elapses first. :func:`solve_delays` hands such a problem over."""
+    lower bound when ``timeout_s`` elapses first, by RC2 or (``solver="cpsat"``; ``num_workers``,
+    ``seed``) CP-SAT. :func:`solve_delays` and the CP-SAT path hand such a problem over."""
 
-    def solve_exact(self, *, timeout_s: float | None = None) -> DelaySolution: ...
+    def solve_exact(
+        self, *, timeout_s: float | None = None, solver: str = "rc2", num_workers: int = 1, seed: int = 0
+    ) -> DelaySolution: ...
 
 
 @dataclass(frozen=True)

@@ -354,10 +354,17 @@ class GeneralProblem:
 
     # ---------------------------------------------------------------- the exact optimum
 
-    def solve_exact(self, *, timeout_s: float | None = None):
-        """The exact optimum by RC2 (module docstring), as a :class:`~atmexp.exact.DelaySolution`
-        whose ``delays`` are the variables' values (indices) by key."""
+    def solve_exact(self, *, timeout_s: float | None = None, solver: str = "rc2", num_workers: int = 1, seed: int = 0):
+        """The exact optimum by RC2 (module docstring) or, with ``solver="cpsat"``, by CP-SAT
+        (:mod:`atmexp.models.cpsat`; ``num_workers``, ``seed`` are its), as a
+        :class:`~atmexp.exact.DelaySolution` whose ``delays`` are the variables' values (indices)."""
         t0 = time.perf_counter()
+        if solver == "cpsat":
+            from atmexp.models.cpsat import add_nogoods, solve_value_model, value_model
+
+            model, b = value_model(self)
+            add_nogoods(model, b, self.nogood_list)
+            return solve_value_model(self, model, b, t0=t0, timeout_s=timeout_s, num_workers=num_workers, seed=seed)
         pool, wcnf, lit = value_wcnf(self.variables)
         for ng in self.nogood_list:
             wcnf.append([-lit[kv] for kv in ng])

@@ -365,10 +365,18 @@ class AccumulatedProblem(GeneralProblem):
 
     # ------------------------------------------------------------------ the exact optimum
 
-    def solve_exact(self, *, timeout_s: float | None = None):
+    def solve_exact(self, *, timeout_s: float | None = None, solver: str = "rc2", num_workers: int = 1, seed: int = 0):
         """The exact optimum by RC2 over the QUBO variables plus the accumulated delays A_{f,k}
-        (module docstring), as a :class:`~atmexp.exact.DelaySolution` of variable indices."""
+        (module docstring), or by CP-SAT with them as linear rows (``solver="cpsat"``,
+        :mod:`atmexp.models.cpsat`), as a :class:`~atmexp.exact.DelaySolution` of variable indices."""
         t0 = time.perf_counter()
+        if solver == "cpsat":
+            from atmexp.models.cpsat import add_accumulated_rows, add_nogoods, solve_value_model, value_model
+
+            model, b = value_model(self)
+            add_nogoods(model, b, self.local_nogood_list)
+            add_accumulated_rows(self, model, b)
+            return solve_value_model(self, model, b, t0=t0, timeout_s=timeout_s, num_workers=num_workers, seed=seed)
         pool, wcnf, lit = value_wcnf(self.variables)
         for ng in self.local_nogood_list:
             wcnf.append([-lit[kv] for kv in ng])

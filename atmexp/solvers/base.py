@@ -61,6 +61,8 @@ class Solver:
     annealer: ClassVar[bool] = False
     #: Whether :meth:`open` connects to a device whose working graph is the target.
     opens_device: ClassVar[bool] = False
+    #: Whether the sampler reads the problem behind the QUBO (``sample_qubo(qubo, ...)``), not its BQM.
+    samples_problem: ClassVar[bool] = False
 
     def __init__(self, cfg, *, schedule=None) -> None:
         self.cfg = cfg

@@ -1,17 +1,24 @@
-r"""``solver=cpsat``: OR-Tools' CP-SAT as a heuristic sampler of the logical QUBO; ``device_kind=classical``.
+r"""OR-Tools' CP-SAT as a heuristic sampler; ``device_kind=classical``. A read is one seeded CP-SAT
+search under ``solver.time_limit_s``, on ``solver.num_workers`` threads (1: a deterministic read for
+a given seed), and its time is the measured wall time, as for the other logical solvers; p, R99 and
+TTS mean what they mean for every solver (docs/model.md §7).
 
-A read is one CP-SAT search, seeded with ``solver.seed`` + the read's index, of
+``solver=cpsat`` searches the problem itself, not its QUBO: the job-shop view the exact stage's
+CP-SAT choice solves (:mod:`atmexp.exact.cpsat_model`: an integer delay index per flight, each
+conflict's forbidden band as a disjunction, the total delay as objective; a manoeuvre or global
+model's own variables, costs and nogoods, :mod:`atmexp.models.cpsat`), seeded with ``solver.seed``
++ the read's index. The read is the best assignment it holds when it stops (its proven optimum, or
+the best found in the time limit) written as the QUBO's bits (``Qubo.assignment``); a read that
+found none is all zeros. It is the domain-specific classical solver beside the annealer.
 
-.. math::  \min_{x \in \{0,1\}^n} \; c + \sum_u h_u x_u + \sum_{u<v} J_{uv} x_u x_v
+``solver=cpsat_qubo`` searches the QUBO's own bits instead,
 
-(the QUBO's own variables, so a read is a sample of the QUBO as every other solver's, and p, R99 and
-TTS mean the same, docs/model.md §7). Each product is a Boolean z_{uv} tied to x_u x_v on the side
-the objective pushes it: for J_{uv} > 0 the clause ¬x_u ∨ ¬x_v ∨ z_{uv} (x_u x_v ≤ z_{uv}), for
-J_{uv} < 0 the implications z_{uv} → x_u and z_{uv} → x_v (z_{uv} ≤ x_u x_v); in both cases the
-minimum has z_{uv} = x_u x_v. A read stops at its optimum (CP-SAT's proof) or after
-``solver.time_limit_s`` seconds, and returns the best bits found (a read that found none is all
-zeros); ``solver.num_workers`` search threads (1: a deterministic read for a given seed). The time per
-read is the measured wall time, as for the other logical solvers.
+.. math::  \min_{x \in \{0,1\}^n} \; c + \sum_u h_u x_u + \sum_{u<v} J_{uv} x_u x_v,
+
+each product a Boolean z_{uv} tied to x_u x_v on the side the objective pushes it: for J_{uv} > 0 the
+clause ¬x_u ∨ ¬x_v ∨ z_{uv} (x_u x_v ≤ z_{uv}), for J_{uv} < 0 the implications z_{uv} → x_u and
+z_{uv} → x_v (z_{uv} ≤ x_u x_v); in both cases the minimum has z_{uv} = x_u x_v. It samples any
+QUBO, and so measures CP-SAT as a generic QUBO solver.
 """
 
 from __future__ import annotations
@@ -28,6 +35,11 @@ class CPSATConfig(SolverConfig):
     num_reads: int = 10
     time_limit_s: float = 1.0
     num_workers: int = 1
+
+
+@dataclass
+class CPSATQuboConfig(CPSATConfig):
+    name: str = "cpsat_qubo"
 
 
 def cpsat_read(bqm, *, seed: int, time_limit_s: float, num_workers: int = 1) -> dict:
@@ -76,10 +88,32 @@ class CPSATSampler:
         return out if bqm.vartype is dimod.BINARY else out.change_vartype(bqm.vartype, inplace=False)
 
 
-@SOLVERS.register("cpsat")
-class CPSAT(Solver):
-    Config = CPSATConfig
+class JobShopSampler:
+    """Reads of the problem behind a QUBO: :func:`atmexp.exact.cpsat_model.solve_delays_cpsat`
+    per read, seeded seed + r, its best assignment as the QUBO's bits."""
 
+    parameters = {"num_reads": [], "seed": [], "time_limit_s": [], "num_workers": []}
+    properties: dict = {}
+
+    def sample_qubo(self, qubo, *, num_reads: int = 1, seed: int = 0, time_limit_s: float = 1.0, num_workers: int = 1):
+        import dimod
+
+        from atmexp.exact.cpsat_model import solve_delays_cpsat
+
+        variables = list(qubo.bqm.variables)
+        samples = []
+        for r in range(num_reads):
+            sol = solve_delays_cpsat(
+                qubo.instance, grid=qubo.grid, timeout_s=time_limit_s, num_workers=num_workers, seed=seed + r
+            )
+            best = sol.delays if sol.status == "optimal" else sol.best_delays
+            bits = qubo.assignment(best) if best is not None else {}
+            samples.append([bits.get(v, 0) for v in variables])
+        binary = qubo.bqm if qubo.bqm.vartype is dimod.BINARY else qubo.bqm.change_vartype(dimod.BINARY, inplace=False)
+        return dimod.SampleSet.from_samples_bqm((samples, variables), binary)
+
+
+class _CPSATBase(Solver):
     @classmethod
     def check(cls, cfg, root):
         super().check(cfg, root)
@@ -87,8 +121,25 @@ class CPSAT(Solver):
         if cfg.num_workers < 1:
             raise UserError(f"solver.num_workers={cfg.num_workers} must be >= 1")
 
-    def sampler(self, target):
-        return CPSATSampler()
-
     def parameters(self):
         return {"time_limit_s": self.cfg.time_limit_s, "num_workers": self.cfg.num_workers}
+
+
+@SOLVERS.register("cpsat")
+class CPSAT(_CPSATBase):
+    """The job-shop view (module docstring): samples the problem, so :func:`~atmexp.solvers.sampling.sample`
+    hands it the QUBO object."""
+
+    Config = CPSATConfig
+    samples_problem = True
+
+    def sampler(self, target):
+        return JobShopSampler()
+
+
+@SOLVERS.register("cpsat_qubo")
+class CPSATQubo(_CPSATBase):
+    Config = CPSATQuboConfig
+
+    def sampler(self, target):
+        return CPSATSampler()

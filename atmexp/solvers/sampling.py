@@ -50,10 +50,13 @@ def sample(
     chains: dict | None = None,
     chain_strength: float | None = None,
     chain_break: str | None = None,
+    qubo=None,
 ) -> Samples:
     """Sample ``bqm`` with ``solver``: directly, or through ``chains`` on ``target`` when the solver
-    samples the embedded problem (see :func:`atmexp.solvers.embedded.sample_embedded`). A device's
-    failure the user can act on is raised as :class:`~atmexp.errors.UserError` (``solver.user_error``)."""
+    samples the embedded problem (see :func:`atmexp.solvers.embedded.sample_embedded`), or, for a
+    solver that reads the problem itself (``samples_problem``), ``qubo`` (the
+    :class:`~atmexp.qubo.model.Qubo` whose ``bqm`` this is). A device's failure the user can act on
+    is raised as :class:`~atmexp.errors.UserError` (``solver.user_error``)."""
     from atmexp.solvers.embedded import sample_embedded
 
     cfg = solver.cfg
@@ -88,6 +91,11 @@ def sample(
             raise err from None
         logical, raw = out.logical, out.raw
         info = call_info(out.calls, emulator=out.emulator) if solver.annealer else {}
+    elif solver.samples_problem:
+        if qubo is None:
+            raise ValueError(f"solver {solver.name} samples the problem: pass its qubo")
+        logical = sampler.sample_qubo(qubo, num_reads=cfg.num_reads, seed=cfg.seed, **solver.parameters())
+        raw, info = None, {}
     else:
         logical = sampler.sample(bqm, num_reads=cfg.num_reads, seed=cfg.seed, **solver.parameters())
         raw, info = None, {}

@@ -472,6 +472,7 @@ def _run(cfg, rec: RunRecorder, solver) -> dict[str, float]:
                 chains=embedding.chains if embedding is not None else None,
                 chain_strength=chain_strength,
                 chain_break=emb_cfg.chain_break,
+                qubo=qubo,
             )
         rec.log_json(samples_blob(samples.sampleset), "samples.json.gz", compress=True)
         if samples.raw is not None:
