@@ -197,14 +197,18 @@ def test_speed_from_trajectories(tmp_path):
     assert manoeuvre_delays(inst, GRID, replace(cfg, speed="constant"), dataset=dataset).source == "constant_480kt"
 
 
+@pytest.mark.parametrize("solver", ["rc2", "cpsat"])
 @pytest.mark.parametrize("kind", KINDS)
-def test_exact_equals_brute_force(kind):
+def test_exact_equals_brute_force(kind, solver):
+    """RC2's WCNF and CP-SAT's model (atmexp/models/cpsat.py: the accumulated delays as linear rows,
+    not RC2's ladders) both find the brute-force optimum, or infeasibility."""
     solved = 0
     for seed in range(40):
         inst = instance(seed)
         dl = random_delays(inst, seed)
         problem = build(kind, inst, dl)
-        sol = problem.solve_exact()
+        sol = problem.solve_exact(solver=solver, seed=seed)
+        assert sol.solver == ("ortools-cpsat" if solver == "cpsat" else "pysat-rc2")
         want = brute(kind, inst, dl)
         if want is None:
             assert sol.status == "infeasible", (seed, sol)
@@ -224,26 +228,6 @@ def test_exact_equals_brute_force(kind):
             total_delay=float(want[0]),
         )
         assert check(kind, inst, mine, problem) == []
-    assert solved >= 30
-
-
-@pytest.mark.parametrize("kind", KINDS)
-def test_cpsat_exact_equals_brute_force(kind):
-    """CP-SAT's model of the same problem (atmexp/models/cpsat.py: the accumulated delays as linear
-    rows, not RC2's ladders) finds the brute-force optimum, or infeasibility, on the same instances."""
-    solved = 0
-    for seed in range(40):
-        inst = instance(seed)
-        dl = random_delays(inst, seed)
-        problem = build(kind, inst, dl)
-        sol = problem.solve_exact(solver="cpsat", seed=seed)
-        want = brute(kind, inst, dl)
-        if want is None:
-            assert sol.status == "infeasible", (seed, sol)
-            continue
-        solved += 1
-        assert sol.status == "optimal" and sol.total_delay == pytest.approx(want[0]), (seed, sol.total_delay, want)
-        assert sol.solver == "ortools-cpsat" and problem.is_feasible(sol.delays)
     assert solved >= 30
 
 

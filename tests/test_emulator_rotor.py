@@ -5,16 +5,18 @@ from __future__ import annotations
 
 import dimod
 import dwave_networkx as dnx
-import networkx as nx
 import numpy as np
 import pytest
+from test_emulator_schedule import (
+    RING,
+    _bench,
+    frustrated_ring,
+)  # tests/ is on the path (pytest's rootdir-relative import)
 
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler
 from atmexp.solvers.emulator import kernel_rotor as rotor
 from atmexp.solvers.emulator.compiled import anneal_compiled
 from atmexp.solvers.emulator.model import order_model
-
-RING = nx.cycle_graph(8)
 
 
 def test_angle_tables_are_cos_and_abs_sin():
@@ -119,18 +121,8 @@ def test_kernel_samples_the_joint_angle_distribution(hp, hd):
     assert np.all(np.abs(seen - want) <= 5 * np.sqrt(want * (1 - want) / K.shape[1]) + 1e-4), np.abs(seen - want).max()
 
 
-def _frustrated_ring() -> dimod.BinaryQuadraticModel:
-    rng = np.random.default_rng(0)
-    return dimod.BinaryQuadraticModel(
-        {i: 0.3 * float(rng.choice([-1, 1])) for i in RING},
-        {e: float(rng.choice([-1, 1])) for e in RING.edges},
-        0.0,
-        "SPIN",
-    )
-
-
 def test_rotor_finds_the_ground_state_and_records_its_dynamics():
-    bqm = _frustrated_ring()
+    bqm = frustrated_ring()
     ground = dimod.ExactSolver().sample(bqm).first.energy
     ss = QpuEmulatorSampler(RING, seed=5, dynamics="rotor").sample(bqm, num_reads=300)
     assert ss.first.energy == pytest.approx(ground)
@@ -143,7 +135,7 @@ def test_rotor_finds_the_ground_state_and_records_its_dynamics():
 def test_rotor_freezes_late_in_a_reverse_anneal():
     """From s* = 0.95 (A/B ≈ 10^-4 on the 2000Q) no rotor moves and no chain turns over: every
     read returns an excited initial state; from s* = 0.3 most reads leave it."""
-    bqm = _frustrated_ring()
+    bqm = frustrated_ring()
     ex = dimod.ExactSolver().sample(bqm)
     start = dict(zip(ex.variables, ex.record.sample[np.argsort(ex.record.energy)[3]]))
     qpu = QpuEmulatorSampler(RING, seed=6, dynamics="rotor")
@@ -168,8 +160,6 @@ def test_rotor_suppresses_the_isolated_ground_state_of_boixo_et_al():
     rotor dynamics returns the isolated ground state far less often than the mean clustered one
     (hardware: about 0.3 of it), where dwave-samplers' SA returns it as often (ratio ≈ 1)."""
     from dwave.samplers import SimulatedAnnealingSampler
-
-    from tests.test_emulator_schedule import _bench
 
     bench = _bench()
     bqm = bench.signature_instance()

@@ -81,7 +81,7 @@ def solve_value_model(
     solver.parameters.num_workers = num_workers
     solver.parameters.random_seed = seed
     solver.parameters.keep_all_feasible_solutions_in_presolve = True
-    if timeout_s is not None:
+    if timeout_s:  # 0 or None: no deadline, as on the RC2 path
         solver.parameters.max_time_in_seconds = max(timeout_s - (time.perf_counter() - t0), 1e-3)
     status = solver.solve(model)
     elapsed = time.perf_counter() - t0

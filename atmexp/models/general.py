@@ -359,6 +359,8 @@ class GeneralProblem:
         (:mod:`atmexp.models.cpsat`; ``num_workers``, ``seed`` are its), as a
         :class:`~atmexp.exact.DelaySolution` whose ``delays`` are the variables' values (indices)."""
         t0 = time.perf_counter()
+        if solver not in ("rc2", "cpsat"):
+            raise ValueError(f"solver={solver!r} is not one of rc2, cpsat")
         if solver == "cpsat":
             from atmexp.models.cpsat import add_nogoods, solve_value_model, value_model
 

@@ -370,6 +370,8 @@ class AccumulatedProblem(GeneralProblem):
         (module docstring), or by CP-SAT with them as linear rows (``solver="cpsat"``,
         :mod:`atmexp.models.cpsat`), as a :class:`~atmexp.exact.DelaySolution` of variable indices."""
         t0 = time.perf_counter()
+        if solver not in ("rc2", "cpsat"):
+            raise ValueError(f"solver={solver!r} is not one of rc2, cpsat")
         if solver == "cpsat":
             from atmexp.models.cpsat import add_accumulated_rows, add_nogoods, solve_value_model, value_model
 

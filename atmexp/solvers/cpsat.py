@@ -104,7 +104,12 @@ class JobShopSampler:
         samples = []
         for r in range(num_reads):
             sol = solve_delays_cpsat(
-                qubo.instance, grid=qubo.grid, timeout_s=time_limit_s, num_workers=num_workers, seed=seed + r
+                qubo.instance,
+                grid=qubo.grid,
+                delta_t=qubo.delta_t,
+                timeout_s=time_limit_s,
+                num_workers=num_workers,
+                seed=seed + r,
             )
             best = sol.delays if sol.status == "optimal" else sol.best_delays
             bits = qubo.assignment(best) if best is not None else {}

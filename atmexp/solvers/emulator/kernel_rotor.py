@@ -86,18 +86,6 @@ _k = np.arange(STEPS)
 SPIN = np.where((_k < STEPS // 4) | (_k > 3 * STEPS // 4) | (_k == STEPS // 4), 1, -1).astype(np.int8)
 
 
-def window(hp: float, hd: float) -> int:
-    """m of a sweep with fields (H_p, H_d): the largest step a proposal may take; ``HALF`` (any
-    angle) where A ≥ B.
-
-    >>> window(1.0, 2.0), window(1.0, 0.5), window(1.0, 0.001)
-    (128, 64, 0)
-    """
-    if hd >= hp:
-        return HALF
-    return int(np.floor(HALF * hd / hp + 0.5))
-
-
 @numba.njit(cache=True, nogil=True)
 def start_angles(K, S, lo, hi, random, s0, s1, s2, s3):
     """Angles ``K`` of lanes lo … hi − 1 from their spins ``S[:n]`` (+1 → θ = 0, −1 → θ = π) or,
