@@ -7,7 +7,7 @@
     python bench/bench_exact.py --dmax 18 --baseline cpsat:1     # CP-SAT (1 worker) beside RC2
 
 ``--baseline ENCODING:SOLVER`` also solves every component that way in the same run and prints, per
-Δ_d, its counts, the ratio of total times (baseline / this) and the lower bounds of both on every
+Δ_d, its counts, the ratio of total times (baseline / this) and the bounds of both on every
 component either leaves open; their optima must agree (counted as mismatches). ``--baseline
 cpsat:W`` solves the baseline with CP-SAT on W workers instead (atmexp.exact.cpsat_model).
 
@@ -174,7 +174,10 @@ def main(argv: list[str] | None = None) -> int:
                     )
                 if args.baseline:
                     row.update(
-                        baseline_status=alt.status, baseline_lower_bound=alt.lower_bound, baseline_time_s=alt.time_s
+                        baseline_status=alt.status,
+                        baseline_lower_bound=alt.lower_bound,
+                        baseline_upper_bound=alt.upper_bound,
+                        baseline_time_s=alt.time_s,
                     )
                     mismatches += disagree(sol, alt)
                 rows.append(row)
@@ -207,9 +210,10 @@ def main(argv: list[str] | None = None) -> int:
                 for r in cell:
                     if "timeout" in (r["status"], r["baseline_status"]):
                         print(
-                            f"      component {r['component']} ({r['flights']} fl / {r['conflicts']} cf): lower bound"
-                            f" {r['lower_bound']:g} ({r['status']}, {r['time_s']:.0f} s) vs baseline"
-                            f" {r['baseline_lower_bound']:g} ({r['baseline_status']}, {r['baseline_time_s']:.0f} s)"
+                            f"      component {r['component']} ({r['flights']} fl / {r['conflicts']} cf): bounds"
+                            f" [{r['lower_bound']:g}, {r['upper_bound']:g}] ({r['status']}, {r['time_s']:.0f} s) vs"
+                            f" baseline [{r['baseline_lower_bound']:g}, {r['baseline_upper_bound']:g}]"
+                            f" ({r['baseline_status']}, {r['baseline_time_s']:.0f} s)"
                         )
             for r in rows:
                 if r["d_max"] == dmax and r["step"] == step and r["status"] == "timeout" and r is not last:
