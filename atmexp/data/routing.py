@@ -35,7 +35,7 @@ from math import gcd
 
 import numpy as np
 from scipy import sparse
-from scipy.ndimage import gaussian_filter1d
+from scipy.ndimage import correlate1d
 from scipy.sparse.csgraph import dijkstra
 
 from atmexp.data import geodesy, libm
@@ -217,6 +217,18 @@ def resample_polyline(xyz: np.ndarray, *, spacing_km: float) -> np.ndarray:
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
+def gaussian_smooth(q: np.ndarray, sigma: float) -> np.ndarray:
+    """``scipy.ndimage.gaussian_filter1d(q, sigma, axis=0, mode="nearest")`` (its kernel to 4σ,
+    exp(−x²/2σ²) normalised, correlated), with the kernel's exp from the C library
+    (:mod:`atmexp.data.libm`): scipy takes it from numpy, whose float64 exp is SIMD code with other
+    last bits on an AVX-512 CPU, which moved a tenth of the day's positions in their fifth decimal."""
+    radius = int(4.0 * float(sigma) + 0.5)
+    x = np.arange(-radius, radius + 1)
+    phi = libm.exp(-0.5 / (float(sigma) * float(sigma)) * x**2)
+    phi = phi / phi.sum()
+    return correlate1d(q, phi[::-1], axis=0, mode="nearest", cval=0.0, origin=0)
+
+
 def smooth_path(xyz: np.ndarray, *, resample_km: float, smooth_km: float) -> np.ndarray:
     """Resample, Gaussian-smooth with fixed endpoints, resample again; unit vectors in and out."""
     p = resample_polyline(xyz, spacing_km=resample_km)
@@ -227,7 +239,7 @@ def smooth_path(xyz: np.ndarray, *, resample_km: float, smooth_km: float) -> np.
         head = 2 * p[0] - p[pad:0:-1]
         tail = 2 * p[-1] - p[-2:-pad - 2:-1]
         q = np.concatenate([head, p, tail])
-        q = gaussian_filter1d(q, sigma, axis=0, mode="nearest")[pad:pad + len(p)]
+        q = gaussian_smooth(q, sigma)[pad:pad + len(p)]
         q /= np.linalg.norm(q, axis=1, keepdims=True)
         p = q
     return resample_polyline(p, spacing_km=resample_km)
