@@ -94,7 +94,6 @@ from atmexp.schedules.functions import annealing_functions  # noqa: E402
 from atmexp.schedules.pause import PauseConfig  # noqa: E402
 from atmexp.schedules.reverse import ReverseConfig  # noqa: E402
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler  # noqa: E402
-from atmexp.solvers.emulator.schedule import path_of, thermal_sweeps, uniform_sweeps  # noqa: E402
 
 DEFAULT_DAY = ROOT / "data" / "synthetic_nat_day.trajdata.gz"
 ALL_PARTS = "abcdefghno"
@@ -279,17 +278,10 @@ def reverse_schedule(
 
 
 def num_sweeps(schedule, settings: dict) -> int:
-    """The sweeps per read the emulator runs for ``schedule`` (its A(s), B(s) path): the thermal
-    dynamics' or, for the others, evenly in time."""
-    s = EmulatorSettings(**settings)
-    sweeps = (thermal_sweeps if s.dynamics == "thermal" else uniform_sweeps)(
-        path_of(schedule),
-        annealing_functions(s.annealing_functions),
-        sweeps_per_us=s.sweeps_per_us,
-        kt_ghz=s.kt_ghz,
-        min_sweeps=s.min_sweeps,
-    )
-    return len(sweeps)
+    """The sweeps per read the emulator runs for ``schedule`` under ``settings``."""
+    import networkx as nx
+
+    return QpuEmulatorSampler(nx.Graph(), **settings).num_sweeps(anneal_schedule=[list(pt) for pt in schedule])
 
 
 def crossing(settings: dict) -> float:

@@ -9,6 +9,7 @@ import itertools
 import dimod
 import numpy as np
 import pytest
+from test_cpsat_exact import brute_force  # tests/ is on the path (pytest's rootdir-relative import)
 
 from atmexp.instances.generator import random_instance
 from atmexp.qubo import DelayGrid, PenaltyWeights, build_qubo
@@ -47,17 +48,6 @@ def test_reads_of_a_delay_qubo(encoding):
     assert np.allclose(out.record.energy, brute_minimum(qubo.bqm))
 
 
-def brute_delay_optimum(inst, grid) -> int:
-    """The least total delay over every grid assignment that clears every conflict's band."""
-    bands = inst.forbidden_differences()
-    best = None
-    for d in itertools.product(grid.values, repeat=inst.num_flights):
-        delay = dict(zip(inst.flights, d))
-        if all(not lo <= delay[i] - delay[j] <= hi for (lo, hi), (i, j) in zip(bands, inst.conflicts)):
-            best = sum(d) if best is None else min(best, sum(d))
-    return best
-
-
 @pytest.mark.parametrize("seed", [5, 23, 61])
 def test_job_shop_reads_are_the_brute_force_delay_optimum(seed):
     inst = random_instance(num_flights=4, num_conflicts=5, time_window=8, max_spread=4, seed=seed)
@@ -66,7 +56,7 @@ def test_job_shop_reads_are_the_brute_force_delay_optimum(seed):
     out = JobShopSampler().sample_qubo(qubo, num_reads=3, seed=seed, time_limit_s=10.0)
     cols = [b for bits in qubo.flight_bits for b in bits]
     d = qubo.decode(np.array([[row[out.variables.index(b)] for b in cols] for row in out.record.sample]))
-    want = brute_delay_optimum(inst, grid)
+    want = brute_force(inst, grid)
     assert d.feasible.all() and np.all(d.total_delay == want), (d.total_delay, want)
 
 

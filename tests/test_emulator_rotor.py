@@ -7,11 +7,10 @@ import dimod
 import dwave_networkx as dnx
 import numpy as np
 import pytest
-from test_emulator_schedule import (
-    RING,
-    _bench,
-    frustrated_ring,
-)  # tests/ is on the path (pytest's rootdir-relative import)
+
+# tests/ is on the path (pytest's rootdir-relative import)
+from test_emulator_behaviour import _bench
+from test_emulator_schedule import RING, frustrated_ring
 
 from atmexp.solvers.emulator import EmulatorSettings, QpuEmulatorSampler
 from atmexp.solvers.emulator import kernel_rotor as rotor

@@ -7,6 +7,7 @@ import dimod
 import networkx as nx
 import numpy as np
 import pytest
+from test_emulator_behaviour import _bench  # tests/ is on the path (pytest's rootdir-relative import)
 
 from atmexp.schedules.functions import DEVICES, annealing_functions, kelvin_to_ghz
 from atmexp.schedules.validate import ScheduleError
@@ -255,19 +256,6 @@ def test_unknown_dynamics_lists_the_allowed_ones():
 
 
 # --- Boixo et al.'s instance (bench/emulator_behaviour.py part h) -----------------------------------
-
-
-def _bench():
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "bench" / "emulator_behaviour.py"
-    spec = importlib.util.spec_from_file_location("emulator_behaviour", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_signature_instance_has_16_clustered_and_one_isolated_ground_state():

@@ -40,7 +40,15 @@ from atmexp.instances.instance import Instance
 from atmexp.qubo.grid import DelayGrid
 from atmexp.standards import DELTA_T_MIN
 
-__all__ = ["EXACT_SOLVERS", "build_part_model", "exact_delays", "solve_delays_cpsat", "solve_part"]
+__all__ = [
+    "EXACT_SOLVERS",
+    "build_part_model",
+    "exact_delays",
+    "proven_bound",
+    "run_cpsat",
+    "solve_delays_cpsat",
+    "solve_part",
+]
 
 #: The exact delay solvers: python-sat's RC2 (:func:`solve_delays`) and CP-SAT (this module).
 EXACT_SOLVERS: tuple[str, ...] = ("rc2", "cpsat")
@@ -84,6 +92,31 @@ def build_part_model(part: DelayPart):
     return model, a
 
 
+def run_cpsat(model, *, time_limit_s: float | None, num_workers: int = 1, seed: int = 0):
+    """(status, solver) of one CP-SAT solve of ``model``: status optimal | infeasible | feasible
+    (stopped by the limit with an assignment) | unknown (stopped without one); ``num_workers``
+    threads, ``random_seed`` = ``seed``, presolve keeping every feasible assignment (module
+    docstring); ``time_limit_s`` None or 0: no limit."""
+    from ortools.sat.python import cp_model
+
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = num_workers
+    solver.parameters.random_seed = seed
+    solver.parameters.keep_all_feasible_solutions_in_presolve = True  # no dual reductions (module docstring)
+    if time_limit_s:
+        solver.parameters.max_time_in_seconds = max(time_limit_s, 1e-3)
+    status = solver.solve(model)
+    if status == cp_model.MODEL_INVALID:  # pragma: no cover - a bug in a model builder
+        raise RuntimeError(f"CP-SAT: invalid model: {model.validate()}")
+    names = {cp_model.OPTIMAL: "optimal", cp_model.INFEASIBLE: "infeasible", cp_model.FEASIBLE: "feasible"}
+    return names.get(status, "unknown"), solver
+
+
+def proven_bound(solver) -> int:
+    """CP-SAT's proven lower bound on an integral, non-negative objective."""
+    return max(0, math.ceil(solver.best_objective_bound - 1e-6))
+
+
 def solve_part(
     part: DelayPart,
     *,
@@ -94,29 +127,24 @@ def solve_part(
 ) -> tuple[str, list[int] | None, float, float]:
     """(status, best a (steps) or None, lower bound, upper bound) of one part, bounds in steps;
     status: optimal | infeasible | timeout. ``hint``: a start assignment for CP-SAT."""
-    from ortools.sat.python import cp_model
-
     model, a = build_part_model(part)
     if hint is not None:
         for x, v in zip(a, hint):
             model.add_hint(x, v)
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = num_workers
-    solver.parameters.random_seed = seed
-    solver.parameters.keep_all_feasible_solutions_in_presolve = True  # no dual reductions (module docstring)
-    if time_limit_s is not None:
-        solver.parameters.max_time_in_seconds = max(time_limit_s, 1e-3)
-    status = solver.solve(model)
-    if status == cp_model.OPTIMAL:
+    status, solver = run_cpsat(
+        model,
+        time_limit_s=None if time_limit_s is None else max(time_limit_s, 1e-3),
+        num_workers=num_workers,
+        seed=seed,
+    )
+    if status == "optimal":
         values = [int(solver.value(x)) for x in a]
         cost = float(part.cost(values))
         return "optimal", values, cost, cost
-    if status == cp_model.INFEASIBLE:
+    if status == "infeasible":
         return "infeasible", None, math.inf, math.inf
-    if status == cp_model.MODEL_INVALID:  # pragma: no cover - a bug in build_part_model
-        raise RuntimeError(f"CP-SAT: invalid model: {model.validate()}")
-    lower = float(max(0, math.ceil(solver.best_objective_bound - 1e-6)))
-    if status == cp_model.FEASIBLE:
+    lower = float(proven_bound(solver))
+    if status == "feasible":
         values = [int(solver.value(x)) for x in a]
         return "timeout", values, lower, float(part.cost(values))
     return "timeout", None, lower, math.inf

@@ -73,17 +73,12 @@ def solve_value_model(
     """CP-SAT on ``model`` (from :func:`value_model`), as the RC2 path's
     :class:`~atmexp.exact.DelaySolution` of variable indices: the optimum, infeasible, or on the
     time limit the best assignment and CP-SAT's bound."""
-    from ortools.sat.python import cp_model
-
+    from atmexp.exact.cpsat_model import proven_bound, run_cpsat
     from atmexp.models.general import COST_UNIT
 
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = num_workers
-    solver.parameters.random_seed = seed
-    solver.parameters.keep_all_feasible_solutions_in_presolve = True
-    if timeout_s:  # 0 or None: no deadline, as on the RC2 path
-        solver.parameters.max_time_in_seconds = max(timeout_s - (time.perf_counter() - t0), 1e-3)
-    status = solver.solve(model)
+    # 0 or None: no deadline, as on the RC2 path
+    left = max(timeout_s - (time.perf_counter() - t0), 1e-3) if timeout_s else None
+    status, solver = run_cpsat(model, time_limit_s=left, num_workers=num_workers, seed=seed)
     elapsed = time.perf_counter() - t0
     n = len(model.proto.constraints)
 
@@ -93,16 +88,14 @@ def solve_value_model(
     def solution(*args, **kw):
         return DelaySolution(*args, time_s=elapsed, encoding="cpsat", num_clauses=n, solver="ortools-cpsat", **kw)
 
-    if status == cp_model.OPTIMAL:
+    if status == "optimal":
         best = values()
         total = problem.cost(best)
         return solution("optimal", total, best, total, upper_bound=total, best_delays=best)
-    if status == cp_model.INFEASIBLE:
+    if status == "infeasible":
         return solution("infeasible", None, None, math.inf)
-    if status == cp_model.MODEL_INVALID:  # pragma: no cover - a bug in this module
-        raise RuntimeError(f"CP-SAT: invalid model: {model.validate()}")
-    lower = float(max(0, math.ceil(solver.best_objective_bound - 1e-6)) * COST_UNIT)
-    if status == cp_model.FEASIBLE:
+    lower = float(proven_bound(solver) * COST_UNIT)
+    if status == "feasible":
         best = values()
         return solution("timeout", None, None, lower, upper_bound=problem.cost(best), best_delays=best)
     return solution("timeout", None, None, lower)

@@ -13,20 +13,17 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from atmexp.errors import UserError
-from atmexp.schedules import SCHEDULES, Schedule, ScheduleConfig
-from atmexp.schedules.reverse import check_source
+from atmexp.schedules import SCHEDULES, Schedule
+from atmexp.schedules.reverse import InitialStateConfig, check_source
 
 
 @dataclass
-class CustomConfig(ScheduleConfig):
-    """``points``: [[t µs, s], …]; ``initial_state``, ``run_id``, ``reinitialize_state``: as
-    ``schedule=reverse``'s, for points that start at s = 1."""
+class CustomConfig(InitialStateConfig):
+    """``points``: [[t µs, s], …]; the initial state's keys (as ``schedule=reverse``'s,
+    :class:`~atmexp.schedules.reverse.InitialStateConfig`) for points that start at s = 1."""
 
     kind: str = "custom"
     points: list[Any] = field(default_factory=list)
-    reinitialize_state: bool = True
-    initial_state: str = "exact"
-    run_id: str | None = None
 
 
 @SCHEDULES.register("custom")

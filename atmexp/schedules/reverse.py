@@ -24,17 +24,24 @@ from atmexp.schedules import SCHEDULES, Schedule, ScheduleConfig, at_least, unit
 
 
 @dataclass
-class ReverseConfig(ScheduleConfig):
-    """``s_star``: the turning point s*, in (0, 1); ``hold_us``: the hold at s*, µs (≥ 0);
+class InitialStateConfig(ScheduleConfig):
+    """The start of a schedule from s = 1 (``reverse``, and ``custom`` points that start there):
     ``reinitialize_state``; ``initial_state``: its source (exact, sa, steepest_descent, run);
     ``run_id``: the MLflow run of ``initial_state=run``."""
+
+    reinitialize_state: bool = True
+    initial_state: str = "exact"
+    run_id: str | None = None
+
+
+@dataclass
+class ReverseConfig(InitialStateConfig):
+    """``s_star``: the turning point s*, in (0, 1); ``hold_us``: the hold at s*, µs (≥ 0); and the
+    initial state's keys (:class:`InitialStateConfig`)."""
 
     kind: str = "reverse"
     s_star: float = 0.5
     hold_us: float = 10.0
-    reinitialize_state: bool = True
-    initial_state: str = "exact"
-    run_id: str | None = None
 
 
 @SCHEDULES.register("reverse")

@@ -97,7 +97,9 @@ def anneal_compiled(
     # imported here: numba's import (and its CPU target set by atmexp._numba) only where it runs
     from atmexp._numba import SIMD_LANES
     from atmexp.solvers.emulator import kernel_numba as kern
-    from atmexp.solvers.emulator import kernel_rotor as rotor
+
+    if driver is not None:  # the rotor kernel and its tables only where they run
+        from atmexp.solvers.emulator import kernel_rotor as rotor
 
     s = settings
     n, E = len(model.h), len(model.j)
@@ -137,21 +139,19 @@ def anneal_compiled(
                     kern.start_batch(key_reads, read0, S, H, lo, hi, model.h, sigma_h, h_call is not None, *gens)
                     if start is not None:
                         S[:n, lo:hi] = start[:, None]
+        scratch = _aligned((3, R))
+        if group[0][2] >= 0:  # couplings shared per programming (settings refuse rotor otherwise)
+            J = np.stack([couplings(programming) for _, _, programming in group])
         if driver is not None:
             K = np.empty((n, R), np.int32)
             rotor.start_angles(K, S, 0, R, start is None, *gens)
-            J = np.stack([couplings(programming) for _, _, programming in group])
-            scratch = _aligned((3, R))
             rotor.anneal_rotor(S, K, H, J, seg, *index, betas, driver, *gens, scratch)
             for (first, reads, _), a in zip(group, seg[:-1]):
                 rotor.spins_of(K, rotor.SPIN, out, first, a, reads)
             S[:n] = rotor.SPIN[K]  # the measured spins, where a chained read starts
         elif group[0][2] >= 0:
-            scratch = _aligned((3, R))
-            J = np.stack([couplings(programming) for _, _, programming in group])
             kern.anneal_shared(S, H, J, seg, *index, betas, *gens, scratch)
         else:
-            scratch = _aligned((3, R))
             JR = np.zeros((E + 1, R), np.float32)
             ((first, reads, _),) = group
             for lane in range(R):

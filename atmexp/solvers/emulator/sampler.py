@@ -102,9 +102,10 @@ def _anneal_numpy(
     histogram: bool,
     initial: np.ndarray | None,
     chained: bool,
-    driver: np.ndarray | None = None,
+    driver: None = None,
 ) -> Annealed:
-    """The numpy reference anneal (:mod:`atmexp.solvers.emulator.kernel_numpy`), on one thread."""
+    """The numpy reference anneal (:mod:`atmexp.solvers.emulator.kernel_numpy`), on one thread;
+    thermal only (``driver`` is always None: the settings refuse the rotor dynamics here)."""
     s = settings
     rng = np.random.Generator(np.random.SFC64(seq))
     states = kernel_numpy.anneal(
@@ -252,9 +253,15 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
     def parameters(self) -> dict:
         return self._parameters
 
-    def num_sweeps(self, annealing_time: float) -> int:
-        """Sweeps per read of the linear anneal of ``annealing_time`` µs under these settings."""
-        sweeps = self._sweeps(linear_path(float(annealing_time)), given=False)
+    def num_sweeps(
+        self, annealing_time: float | None = None, *, anneal_schedule: Sequence[Sequence[float]] | None = None
+    ) -> int:
+        """Sweeps per read of the linear anneal of ``annealing_time`` µs (default 20), or of
+        ``anneal_schedule`` (not checked here; :meth:`sample` checks it), under these settings."""
+        if anneal_schedule is not None:
+            return len(self._sweeps(path_of(anneal_schedule), given=True))
+        annealing_time = DEFAULT_ANNEALING_TIME_US if annealing_time is None else float(annealing_time)
+        sweeps = self._sweeps(linear_path(annealing_time), given=False)
         return self._geometric_sweeps(annealing_time) if sweeps is None else len(sweeps)
 
     def _geometric_sweeps(self, annealing_time: float) -> int:
@@ -376,7 +383,7 @@ class QpuEmulatorSampler(dimod.Sampler, dimod.Structured):
                 histogram=answer_mode == "histogram",
                 initial=start,
                 chained=chained,
-                **({"driver": sweeps.hd} if s.dynamics == "rotor" else {}),
+                driver=sweeps.hd if s.dynamics == "rotor" else None,
             )
         else:
             states, labels = np.zeros((num_reads, 0), np.int8), []
